@@ -43,12 +43,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         print_table(&rows);
         if let Some(s) = &study {
             println!(
-                "\n{:<40} {:>8} {:>6} {:>12} {:>10}",
-                "convergence case", "grid", "dt", "value", "error"
+                "\n{:<40} {:>8} {:>6} {:>12} {:>10} {:>6}",
+                "convergence case", "grid", "dt", "value", "error", "order"
             );
             for r in s {
+                let order = r.order.map_or(String::new(), |p| format!("{p:.2}"));
                 println!(
-                    "{:<40} {:>8} {:>6} {:>12.5} {:>+10.4}",
+                    "{:<40} {:>8} {:>6} {:>12.5} {:>+10.4} {order:>6}",
                     r.case, r.grid, r.dt, r.value, r.error
                 );
             }

@@ -5,15 +5,18 @@
 //! Kutta-Joukowski force rho Gamma_net (V x l) on every bound segment with its net circulation and
 //! the local relative velocity V (free stream + induced by all vorticity - wing motion) at its
 //! midpoint; this is the convective Bernoulli term integrated over the panels, and it carries the
-//! leading-edge suction and so the induced drag. The unsteady part, rho dGamma/dt A n, acts at the
-//! ring's centre, since the ring circulation is the jump of the velocity potential over the ring.
+//! leading-edge suction and so the induced drag. The segment that closes the last rings, the
+//! newest shed vortex, is not on the wing: it left the trailing edge with the flow and carries no
+//! force. The unsteady part, rho dGamma/dt A n, acts where the panel's vorticity is lumped, on the
+//! ring's leading segment (the panel's quarter line), as in the 2-D lumped-vortex method (Katz &
+//! Plotkin, 13.8); at the ring centre it would shift the added-mass loads a half panel aft, which
+//! costs the pitching moment about 12 % on 16 chordwise rings.
 
 use super::config::UvlmConfig;
 use super::geometry::vec3::{add, cross, dot, norm, scale, sub};
 use super::geometry::BodyLattice;
 use super::kernel::{add_grid_induced_velocity, VortexGrid};
 use super::kinematics::ShapeBasis;
-use super::wake::WakeSheet;
 use serde::{Deserialize, Serialize};
 
 /// Aerodynamic loads at the current time.
@@ -79,12 +82,11 @@ pub fn compute_loads(
     placed: &PlacedView<'_>,
     gamma: &[f64],
     gamma_rate: &[f64],
-    wakes: &[WakeSheet],
     all_grids: &[VortexGrid],
     q: &[f64],
 ) -> (Loads, Vec<f64>) {
     let rho = config.density_kg_m3;
-    let legs = bound_legs(body, gamma, wakes);
+    let legs = bound_legs(body, gamma);
     let midpoints: Vec<[f64; 3]> = legs
         .iter()
         .map(|l| scale(add(placed.nodes[l.a], placed.nodes[l.b]), 0.5))
@@ -121,9 +123,10 @@ pub fn compute_loads(
     let unsteady_forces: Vec<[f64; 3]> = (0..n_rings)
         .map(|p| scale(placed.normals[p], rho * gamma_rate[p] * placed.areas[p]))
         .collect();
+    let lumped_at = leading_segment_midpoints(body, placed.nodes);
     for (p, f) in unsteady_forces.iter().enumerate() {
         panel_force[p] = add(panel_force[p], *f);
-        panel_moment[p] = add(panel_moment[p], cross(placed.control_points[p], *f));
+        panel_moment[p] = add(panel_moment[p], cross(lumped_at[p], *f));
     }
     let pressure_jump: Vec<f64> = (0..n_rings)
         .map(|p| dot(panel_force[p], placed.normals[p]) / placed.areas[p])
@@ -208,14 +211,8 @@ pub fn compute_loads(
                         .flat_map(move |i| (0..layout.spanwise).map(move |j| (layout, i, j)))
                 })
                 .map(|(layout, i, j)| {
-                    let corners = [
-                        d[layout.node(i, j)],
-                        d[layout.node(i, j + 1)],
-                        d[layout.node(i + 1, j)],
-                        d[layout.node(i + 1, j + 1)],
-                    ];
-                    let centre = scale(corners.iter().fold([0.0; 3], |s, c| add(s, *c)), 0.25);
-                    dot(unsteady_forces[layout.ring(i, j)], centre)
+                    let lumped_at = scale(add(d[layout.node(i, j)], d[layout.node(i, j + 1)]), 0.5);
+                    dot(unsteady_forces[layout.ring(i, j)], lumped_at)
                 })
                 .sum();
             factor * (on_legs + on_rings)
@@ -224,12 +221,31 @@ pub fn compute_loads(
     (loads, pressure_jump)
 }
 
-/// Every bound segment once, with its net circulation, booked to one panel: each ring's
-/// leading and root-side segments, plus the tip-side segment of tip rings and the trailing-edge
-/// segment (bound ring minus newest wake ring) of trailing-edge rings.
-fn bound_legs(body: &BodyLattice, gamma: &[f64], wakes: &[WakeSheet]) -> Vec<Leg> {
+/// Midpoint of every ring's leading segment (m), ring by ring: where the panel's vorticity is
+/// lumped.
+fn leading_segment_midpoints(body: &BodyLattice, nodes: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    body.surfaces
+        .iter()
+        .flat_map(|layout| {
+            (0..layout.chordwise).flat_map(move |i| {
+                (0..layout.spanwise).map(move |j| {
+                    scale(
+                        add(nodes[layout.node(i, j)], nodes[layout.node(i, j + 1)]),
+                        0.5,
+                    )
+                })
+            })
+        })
+        .collect()
+}
+
+/// Every bound segment on the wing once, with its net circulation, booked to one panel: each
+/// ring's leading and root-side segments, plus the tip-side segment of tip rings. The segments
+/// closing the trailing-edge rings (bound ring minus newest wake ring) are the newest shed vortex
+/// and carry no force.
+fn bound_legs(body: &BodyLattice, gamma: &[f64]) -> Vec<Leg> {
     let mut legs = Vec::with_capacity(2 * gamma.len() + body.surfaces.len() * 16);
-    for (layout, wake) in body.surfaces.iter().zip(wakes) {
+    for layout in &body.surfaces {
         let (m, n) = (layout.chordwise, layout.spanwise);
         for i in 0..m {
             for j in 0..n {
@@ -261,14 +277,6 @@ fn bound_legs(body: &BodyLattice, gamma: &[f64], wakes: &[WakeSheet]) -> Vec<Leg
                         a: layout.node(i, n),
                         b: layout.node(i + 1, n),
                         gamma: gamma[p],
-                        panel: p,
-                    });
-                }
-                if i + 1 == m {
-                    legs.push(Leg {
-                        a: layout.node(m, j),
-                        b: layout.node(m, j + 1),
-                        gamma: wake.newest_gamma(j) - gamma[p],
                         panel: p,
                     });
                 }

@@ -17,6 +17,7 @@
 //! - [`kernel`]: the Biot-Savart law for straight segments with a regularized core (the hot loop).
 //! - [`kinematics`]: how generalized coordinates move the lattice ([`ShapeBasis`]).
 //! - [`wake`]: the free lattice: shedding, convection, truncation.
+//! - [`shedding`]: where the newest shed vortex line lies for a given step.
 //! - [`loads`]: pressure jumps, sectional and total coefficients, generalized forces.
 //! - [`solver`]: steady and unsteady solutions ([`UnsteadySolver`]).
 //! - [`trefftz`]: induced drag in the Trefftz plane, for steady validation.
@@ -30,6 +31,7 @@ pub mod kinematics;
 mod linalg;
 pub mod loads;
 pub mod nondim;
+pub mod shedding;
 pub mod solver;
 pub mod trefftz;
 pub mod validation;

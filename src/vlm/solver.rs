@@ -20,6 +20,7 @@ use super::kernel::{add_grid_induced_velocity, unit_segment_velocity, VortexGrid
 use super::kinematics::ShapeBasis;
 use super::linalg::DenseLu;
 use super::loads::{compute_loads, Loads, PlacedView};
+use super::shedding::shed_line_distance;
 use super::wake::WakeSheet;
 use super::VlmError;
 use rayon::prelude::*;
@@ -55,6 +56,9 @@ pub struct LatticeGrid {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Placed {
     nodes: Vec<[f64; 3]>,
+    /// The nodes of the vortex rings: `nodes` with each surface's last row moved to the newest
+    /// shed vortex line ([`super::shedding`]), which depends on the step.
+    vortex_nodes: Vec<[f64; 3]>,
     node_velocity: Vec<[f64; 3]>,
     control_points: Vec<[f64; 3]>,
     normals: Vec<[f64; 3]>,
@@ -104,6 +108,9 @@ pub struct UnsteadySolver {
     placed: Placed,
     influence: DenseLu,
     influence_q: Vec<f64>,
+    /// The step's free-stream travel U dt (m) whose shed vortex line `influence` was built with;
+    /// `None` for the rings' own trailing row (the steady lattice).
+    influence_travel_m: Option<f64>,
     gamma: Vec<f64>,
     /// The circulation before `gamma`, when it lies on the same smooth history (not the state at
     /// rest before an impulsive start).
@@ -132,14 +139,14 @@ impl UnsteadySolver {
         let body = BodyLattice::build(config)?;
         let n_q = basis.len();
         let zeros = vec![0.0; n_q];
-        let placed = place(config, &basis, &body, &zeros, &zeros)?;
+        let placed = place(config, &basis, &body, &zeros, &zeros, None)?;
         let influence = factor_influence(config, &body, &placed)?;
         let wakes = body
             .surfaces
             .iter()
             .map(|l| {
                 WakeSheet::at_trailing_edge(
-                    &trailing_edge(&placed.nodes, l),
+                    &trailing_edge(&placed.vortex_nodes, l),
                     l.root_on_symmetry_plane,
                 )
             })
@@ -152,6 +159,7 @@ impl UnsteadySolver {
             placed,
             influence,
             influence_q: zeros.clone(),
+            influence_travel_m: None,
             gamma: vec![0.0; n],
             earlier_gamma: None,
             at_rest: true,
@@ -246,7 +254,7 @@ impl UnsteadySolver {
     pub fn start_from_steady(&mut self, q: &[f64]) -> Result<(), VlmError> {
         self.check_coordinates("q", q)?;
         let zeros = vec![0.0; q.len()];
-        let placed = place(&self.config, &self.basis, &self.body, q, &zeros)?;
+        let placed = place(&self.config, &self.basis, &self.body, q, &zeros, None)?;
         let spacing = self.body.characteristic_length_m;
         let mut wakes = self.steady_wake(&placed, spacing);
         let mut gamma = Vec::new();
@@ -275,6 +283,7 @@ impl UnsteadySolver {
         if self.basis.deforms() {
             self.influence = factor_influence(&self.config, &self.body, &placed)?;
             self.influence_q = q.to_vec();
+            self.influence_travel_m = None;
         }
         self.placed = placed;
         self.wakes = wakes;
@@ -356,18 +365,20 @@ impl UnsteadySolver {
             )));
         }
         let dt = convected.dt_s;
-        let placed = place(&self.config, &self.basis, &self.body, q, qdot)?;
+        let travel = self.config.freestream_m_s * dt;
+        let placed = place(&self.config, &self.basis, &self.body, q, qdot, Some(travel))?;
         let mut wakes = convected.wakes.clone();
         for (layout, wake) in self.body.surfaces.iter().zip(wakes.iter_mut()) {
             let shed: Vec<f64> = (0..layout.spanwise)
                 .map(|j| self.gamma[layout.ring(layout.chordwise - 1, j)])
                 .collect();
-            wake.shed_wake_row(&trailing_edge(&placed.nodes, layout), &shed);
+            wake.shed_wake_row(&trailing_edge(&placed.vortex_nodes, layout), &shed);
             if let Some(max_rows) = self.config.max_wake_rows {
                 wake.truncate(max_rows);
             }
         }
-        let influence = if self.basis.deforms() && q != self.influence_q.as_slice() {
+        let moved = self.basis.deforms() && q != self.influence_q.as_slice();
+        let influence = if moved || self.influence_travel_m != Some(travel) {
             Some(factor_influence(&self.config, &self.body, &placed)?)
         } else {
             None
@@ -386,6 +397,7 @@ impl UnsteadySolver {
         if let Some(lu) = influence {
             self.influence = lu;
             self.influence_q = q.to_vec();
+            self.influence_travel_m = Some(travel);
         }
         self.placed = placed;
         self.wakes = wakes;
@@ -477,7 +489,8 @@ impl UnsteadySolver {
     fn all_grids(&self, placed: &Placed, gamma: &[f64], wakes: &[WakeSheet]) -> Vec<VortexGrid> {
         let mut grids = Vec::with_capacity(4 * wakes.len());
         for (layout, wake) in self.body.surfaces.iter().zip(wakes) {
-            let nodes = &placed.nodes[layout.node_offset..layout.node_offset + layout.node_count()];
+            let nodes =
+                &placed.vortex_nodes[layout.node_offset..layout.node_offset + layout.node_count()];
             let rings = &gamma[layout.panel_offset..layout.panel_offset + layout.ring_count()];
             grids.push(VortexGrid::from_rings(
                 nodes,
@@ -509,7 +522,6 @@ impl UnsteadySolver {
             &self.placed.view(),
             &self.gamma,
             gamma_rate,
-            &self.wakes,
             &grids,
             &self.q,
         );
@@ -538,7 +550,7 @@ impl UnsteadySolver {
             .surfaces
             .iter()
             .map(|layout| {
-                let te = trailing_edge(&placed.nodes, layout);
+                let te = trailing_edge(&placed.vortex_nodes, layout);
                 let mut wake = WakeSheet::at_trailing_edge(&te, layout.root_on_symmetry_plane);
                 let mut x = 0.0;
                 for l in &lengths {
@@ -680,13 +692,16 @@ fn trailing_edge(nodes: &[[f64; 3]], layout: &super::geometry::SurfaceLayout) ->
 }
 
 /// Place the lattice at a motion and derive ring centres, normals and areas; reject a motion that
-/// collapses or inverts a ring.
+/// collapses or inverts a ring. `travel_m` is the free stream's travel over the step (U dt, m),
+/// which sets the shed vortex line that closes the last rings; `None` keeps the rings' own
+/// trailing row (a quarter panel behind the trailing edge), as for a steady solution.
 fn place(
     config: &UvlmConfig,
     basis: &ShapeBasis,
     body: &BodyLattice,
     q: &[f64],
     qdot: &[f64],
+    travel_m: Option<f64>,
 ) -> Result<Placed, VlmError> {
     let (nodes, node_velocity) = basis.place_lattice(config, body, q, qdot);
     if let Some(k) = nodes
@@ -701,6 +716,7 @@ fn place(
     }
     let n = body.ring_count();
     let mut placed = Placed {
+        vortex_nodes: nodes.clone(),
         nodes,
         node_velocity,
         control_points: Vec::with_capacity(n),
@@ -729,6 +745,26 @@ fn place(
             }
         }
     }
+    if let Some(travel) = travel_m {
+        for layout in &body.surfaces {
+            let m = layout.chordwise;
+            for j in 0..=layout.spanwise {
+                // The last ring runs from the last panel's quarter line (a) to its own trailing
+                // row (b), a panel length apart; its control point is the midpoint.
+                let (a, b) = (
+                    placed.nodes[layout.node(m - 1, j)],
+                    placed.nodes[layout.node(m, j)],
+                );
+                let along = sub(b, a);
+                let panel = norm(along);
+                let behind_control_point = shed_line_distance(panel, travel);
+                placed.vortex_nodes[layout.node(m, j)] = add(
+                    scale(add(a, b), 0.5),
+                    scale(along, behind_control_point / panel),
+                );
+            }
+        }
+    }
     Ok(placed)
 }
 
@@ -742,7 +778,7 @@ fn influence_matrix(config: &UvlmConfig, body: &BodyLattice, placed: &Placed) ->
     for layout in &body.surfaces {
         for i in 0..layout.chordwise {
             for j in 0..layout.spanwise {
-                let node = |i, j| placed.nodes[layout.node(i, j)];
+                let node = |i, j| placed.vortex_nodes[layout.node(i, j)];
                 rings.push([
                     node(i, j),
                     node(i, j + 1),

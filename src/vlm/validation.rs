@@ -15,6 +15,7 @@ use super::solver::UnsteadySolver;
 use super::trefftz::trefftz_induced_drag;
 use super::{ChordDistribution, VlmError};
 use nalgebra::{Complex, Matrix3, Vector3};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -106,6 +107,9 @@ pub struct ConvergenceRow {
     pub value: f64,
     /// Relative error against the case's reference (absolute, in degrees, for phases).
     pub error: f64,
+    /// Observed order of convergence against the previous row of the same refinement sequence,
+    /// log(e_prev / e) / log(h_prev / h) with h the panel length or the step.
+    pub order: Option<f64>,
 }
 
 /// Run every case at the given fidelity.
@@ -235,71 +239,131 @@ pub fn elliptic_span_efficiency(fidelity: Fidelity) -> Result<ValidationRow, Vlm
     ))
 }
 
-/// R. T. Jones' approximation of Wagner's indicial lift, s in semichords travelled.
-pub fn wagner_jones(s: f64) -> f64 {
-    1.0 - 0.165 * (-0.0455 * s).exp() - 0.335 * (-0.3 * s).exp()
-}
-
 /// Aspect ratio of the "large aspect ratio" wing of the 2-D limits; its steady mid-span lift is
 /// 0.995 of 2 pi alpha, so no 3-D correction is applied.
 pub const TWO_DIMENSIONAL_ASPECT_RATIO: f64 = 200.0;
 /// Spanwise rings per semispan of that wing (cosine); the mid-span strip is the root one.
 const TWO_DIMENSIONAL_SPANWISE: usize = 4;
+/// Length of the wake kept behind the 2-D wing in harmonic motion (chords): the rings beyond it
+/// are dropped. Their influence on the wing falls as (wake length)^-2 for an oscillating wake;
+/// doubling this length moves no harmonic row by more than 0.1 %.
+const HARMONIC_WAKE_CHORDS: f64 = 40.0;
 
-/// Mid-span lift after an impulsive start at 1 deg, as phi(s) = cl / (2 pi alpha), at the
-/// requested s values (which must be multiples of the step in s, 2 / (chordwise * substeps)).
-pub fn wagner_response(
-    chordwise: usize,
-    substeps: usize,
-    s_values: &[f64],
-) -> Result<Vec<f64>, VlmError> {
-    let alpha = 1f64.to_radians();
-    let mut config = flat_wing(
+/// The wing of the 2-D limits: flat, chord 1 m, aspect ratio 200, `chordwise` uniform rings,
+/// U = 1 m/s, rho = 1 kg/m^3.
+pub fn two_dimensional_wing(chordwise: usize) -> UvlmConfig {
+    flat_wing(
         TWO_DIMENSIONAL_ASPECT_RATIO,
         chordwise,
         TWO_DIMENSIONAL_SPANWISE,
         Spacing::Cosine,
-    );
+    )
+}
+
+/// The grid label of the 2-D wing and its time step in panel transits.
+fn two_dimensional_grid(chordwise: usize, step: f64) -> String {
+    format!("{chordwise}x{TWO_DIMENSIONAL_SPANWISE}, dt = {step}")
+}
+
+/// Mid-span response of the 2-D wing to an impulsive start at 1 deg, at each requested s
+/// (semichords travelled; multiples of the step in s, 2 step / chordwise).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndicialResponse {
+    /// Lift as phi(s) = cl / (2 pi alpha).
+    pub phi: Vec<f64>,
+    /// Moment about the leading edge over its circulatory value at the quarter chord,
+    /// cm_le / (-(1/4) 2 pi alpha): tends to phi(s), since after the start the added-mass loads
+    /// vanish and the circulatory lift acts at the quarter chord.
+    pub moment_ratio: Vec<f64>,
+}
+
+/// Impulsive start of the 2-D wing at 1 deg with `chordwise` rings and a step of `step` panel
+/// transits (U dt / panel length).
+pub fn wagner_response(
+    chordwise: usize,
+    step: f64,
+    s_values: &[f64],
+) -> Result<IndicialResponse, VlmError> {
+    let alpha = 1f64.to_radians();
+    let mut config = two_dimensional_wing(chordwise);
     config.static_angle_rad = alpha;
-    let mut solver = UnsteadySolver::new(&config, rigid(0.25))?;
-    let steps_per_semichord = (chordwise * substeps) as f64 / 2.0;
-    let dt = 1.0 / (chordwise * substeps) as f64;
+    // The pivot at the leading edge: the moment is then the circulatory lift's, times c/4.
+    let mut solver = UnsteadySolver::new(&config, rigid(0.0))?;
+    let dt = step / chordwise as f64;
+    let semichord = 0.5;
+    let step_of = |s: f64| s * semichord / dt;
     let last = s_values.iter().fold(0.0f64, |m, s| m.max(*s));
-    let mut out = vec![f64::NAN; s_values.len()];
-    for step in 1..=(last * steps_per_semichord).round() as usize {
+    let mut response = IndicialResponse {
+        phi: vec![f64::NAN; s_values.len()],
+        moment_ratio: vec![f64::NAN; s_values.len()],
+    };
+    let reference = 2.0 * PI * alpha;
+    for n in 1..=step_of(last).round() as usize {
         solver.advance(dt, &[0.0, 0.0], &[0.0, 0.0])?;
-        let s = step as f64 / steps_per_semichord;
-        for (o, target) in out.iter_mut().zip(s_values) {
-            if (s - target).abs() < 1e-9 {
-                *o = solver.loads().strip_cl[0] / (2.0 * PI * alpha);
+        for (k, &s) in s_values.iter().enumerate() {
+            if (step_of(s) - n as f64).abs() < 1e-6 {
+                let loads = solver.loads();
+                response.phi[k] = loads.strip_cl[0] / reference;
+                response.moment_ratio[k] = loads.strip_cm[0] / (-0.25 * reference);
             }
         }
     }
-    Ok(out)
+    Ok(response)
 }
 
-/// Item 4: impulsive start, mid-span lift against Wagner's phi(s) at s = 2, 10, 20 within 3 %.
+/// Wagner's function itself at the s of the indicial rows, (s, phi): Fourier inversion of
+/// Theodorsen's function, phi(s) = 1/2 + (2/pi) int_0^inf (F(k) - 1/2) / k sin(k s) dk, by adaptive
+/// quadrature with C(k) from Hankel functions (to 1e-5; computed for this suite). R. T. Jones'
+/// approximation differs from these by -1.1, -0.6, +0.4, -0.4 %, as much as the lattice's error.
+pub const WAGNER_EXACT: [(f64, f64); 4] = [
+    (1.0, 0.60061),
+    (2.0, 0.66929),
+    (10.0, 0.87504),
+    (20.0, 0.93665),
+];
+
+/// The time steps (panel transits) the unsteady rows are checked at.
+const STEPS_CHECKED: [f64; 3] = [1.0, 0.5, 0.25];
+
+/// Item 4: impulsive start: mid-span lift against Wagner's phi(s) at s = 1, 2, 10, 20 and the
+/// moment about the leading edge, at steps of 1, 0.5 and 0.25 panel transits. Lift within 1 % and
+/// moment within 2 % from s = 10 on; within 2.5 % and 5 % at s = 1 and 2, where the lattice
+/// converges at first order from above (16 rings: phi(1) +0.9 / +1.8 / +2.2 %).
 pub fn wagner_impulsive_start(fidelity: Fidelity) -> Result<Vec<ValidationRow>, VlmError> {
     let m = match fidelity {
         Fidelity::Standard => 16,
         Fidelity::Refined => 32,
     };
-    let s_values = [2.0, 10.0, 20.0];
-    let phi = wagner_response(m, 1, &s_values)?;
-    Ok(s_values
-        .iter()
-        .zip(phi)
-        .map(|(&s, computed)| {
-            ValidationRow::new(
-                format!("Wagner phi(s = {s}), mid-span of flat AR {TWO_DIMENSIONAL_ASPECT_RATIO} wing, {m}x{TWO_DIMENSIONAL_SPANWISE}, dt = 1"),
-                wagner_jones(s),
-                computed,
-                0.03,
+    let s_values = WAGNER_EXACT.map(|(s, _)| s);
+    let mut rows = Vec::new();
+    for step in STEPS_CHECKED {
+        let response = wagner_response(m, step, &s_values)?;
+        let grid = two_dimensional_grid(m, step);
+        for (k, &(s, phi)) in WAGNER_EXACT.iter().enumerate() {
+            let (lift_tolerance, moment_tolerance) = if s < 10.0 {
+                (0.025, 0.05)
+            } else {
+                (0.01, 0.02)
+            };
+            rows.push(ValidationRow::new(
+                format!("Wagner phi(s = {s}), mid-span of flat AR {TWO_DIMENSIONAL_ASPECT_RATIO} wing, {grid}"),
+                phi,
+                response.phi[k],
+                lift_tolerance,
                 Metric::Relative,
-                "R. T. Jones' approximation of Wagner's function; no 3-D correction (steady mid-span ratio 0.995)",
-            )
-        })
-        .collect())
+                "Wagner's function (exact, by inversion of C(k)); no 3-D correction (steady mid-span ratio 0.995)",
+            ));
+            rows.push(ValidationRow::new(
+                format!("Wagner moment about the LE / (-c/4 x 2 pi alpha), s = {s}, {grid}"),
+                phi,
+                response.moment_ratio[k],
+                moment_tolerance,
+                Metric::Relative,
+                "after the start the circulatory lift acts at the quarter chord",
+            ));
+        }
+    }
+    Ok(rows)
 }
 
 /// Theodorsen's function C(k) = F + iG tabulated in validation.md: (k, F, G).
@@ -325,46 +389,79 @@ pub fn theodorsen_function(k: f64) -> Option<Complex<f64>> {
 /// Harmonic motion of the typical section.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HarmonicMotion {
-    /// Plunge h = h0 cos(omega t), h up; lift per unit h0 / b.
+    /// Plunge h = h0 cos(omega t), h up; loads per unit h0 / b.
     Plunge,
-    /// Pitch alpha = alpha0 cos(omega t) about the quarter chord; lift per unit alpha0 (rad).
+    /// Pitch alpha = alpha0 cos(omega t) about the pitch axis, nose up; loads per unit alpha0 (rad).
     Pitch,
 }
 
-/// Theodorsen's complex lift coefficient cl = L / (q c) per unit motion amplitude (h0 / b for
-/// plunge, alpha0 for pitch about the quarter chord, a = -1/2), motion ~ e^{i omega t}.
-pub fn theodorsen_lift(k: f64, motion: HarmonicMotion) -> Option<Complex<f64>> {
+impl HarmonicMotion {
+    fn label(self) -> &'static str {
+        match self {
+            HarmonicMotion::Plunge => "plunge",
+            HarmonicMotion::Pitch => "pitch",
+        }
+    }
+}
+
+/// One harmonic case of the 2-D wing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HarmonicCase {
+    /// The motion.
+    pub motion: HarmonicMotion,
+    /// Pitch axis (and moment reference), Theodorsen's a: semichords aft of mid-chord
+    /// (-1/2 = quarter chord).
+    pub axis: f64,
+    /// Reduced frequency k = omega b / U.
+    pub k: f64,
+    /// Chordwise rings (uniform).
+    pub chordwise: usize,
+    /// Time step in panel transits, U dt / panel length.
+    pub step: f64,
+}
+
+/// Complex sectional loads per unit motion amplitude, motion ~ e^{i omega t}.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectionResponse {
+    /// Lift coefficient L / (q c), up.
+    pub cl: Complex<f64>,
+    /// Moment coefficient about the pitch axis M / (q c^2), nose up.
+    pub cm: Complex<f64>,
+}
+
+/// Theodorsen's loads for the case's motion, reduced frequency and axis, with C(k) of
+/// validation.md (h positive down and the moment nose up in his notation, converted here).
+pub fn theodorsen_response(k: f64, motion: HarmonicMotion, axis: f64) -> Option<SectionResponse> {
     let c = theodorsen_function(k)?;
     let i = Complex::new(0.0, 1.0);
-    let a = -0.5;
-    // Nondimensional with b = U = 1: cl = L / (rho U^2 b).
-    Some(match motion {
-        // h_down = -h_up: hdot = -i k h, hddot = k^2 h.
-        HarmonicMotion::Plunge => PI * k * k + 2.0 * PI * c * (-i * k),
-        HarmonicMotion::Pitch => {
-            PI * (i * k + a * k * k) + 2.0 * PI * c * (1.0 + (0.5 - a) * i * k)
-        }
+    let a = axis;
+    // b = U = rho = 1, omega = k; unit amplitude of h_up / b or of alpha.
+    let (h_down, alpha) = match motion {
+        HarmonicMotion::Plunge => (Complex::new(-1.0, 0.0), Complex::new(0.0, 0.0)),
+        HarmonicMotion::Pitch => (Complex::new(0.0, 0.0), Complex::new(1.0, 0.0)),
+    };
+    let (hd, hdd) = (i * k * h_down, -k * k * h_down);
+    let (ad, add) = (i * k * alpha, -k * k * alpha);
+    let circulatory = 2.0 * PI * c * (hd + alpha + (0.5 - a) * ad);
+    let lift = PI * (hdd + ad - a * add) + circulatory;
+    let moment = PI * (a * hdd - (0.5 - a) * ad - (0.125 + a * a) * add) + (a + 0.5) * circulatory;
+    // q c = rho U^2 b and q c^2 = 2 rho U^2 b^2.
+    Some(SectionResponse {
+        cl: lift,
+        cm: moment / 2.0,
     })
 }
 
-/// Mid-span lift per unit amplitude of a harmonic motion at reduced frequency k on the
-/// large-aspect-ratio wing: started from the steady solution, fitted over the last of `periods`.
-pub fn harmonic_lift(
-    k: f64,
-    motion: HarmonicMotion,
-    chordwise: usize,
-    periods: usize,
-) -> Result<Complex<f64>, VlmError> {
-    let config = flat_wing(
-        TWO_DIMENSIONAL_ASPECT_RATIO,
-        chordwise,
-        TWO_DIMENSIONAL_SPANWISE,
-        Spacing::Cosine,
-    );
-    let mut solver = UnsteadySolver::new(&config, rigid(0.25))?;
+/// Mid-span loads of the 2-D wing in a harmonic motion, per unit amplitude: started from the
+/// steady solution, run for at least two periods and 40 semichords, fitted over the last period.
+pub fn harmonic_response(case: &HarmonicCase) -> Result<SectionResponse, VlmError> {
+    let mut config = two_dimensional_wing(case.chordwise);
+    let dt = case.step / case.chordwise as f64;
+    config.max_wake_rows = Some((HARMONIC_WAKE_CHORDS / dt).round() as usize);
     let semichord = 0.5;
-    let omega = k / semichord;
-    let (amplitude, per_unit) = match motion {
+    let mut solver = UnsteadySolver::new(&config, rigid(semichord * (1.0 + case.axis)))?;
+    let omega = case.k / semichord;
+    let (amplitude, per_unit) = match case.motion {
         HarmonicMotion::Plunge => (0.01, 0.01 / semichord),
         HarmonicMotion::Pitch => (1f64.to_radians(), 1f64.to_radians()),
     };
@@ -373,76 +470,144 @@ pub fn harmonic_lift(
             amplitude * (omega * t).cos(),
             -amplitude * omega * (omega * t).sin(),
         );
-        match motion {
+        match case.motion {
             HarmonicMotion::Plunge => ([x, 0.0], [v, 0.0]),
             HarmonicMotion::Pitch => ([0.0, x], [0.0, v]),
         }
     };
     solver.start_from_steady(&state(0.0).0)?;
-    let dt = 1.0 / chordwise as f64;
-    let per_period = (2.0 * PI / omega / dt).round() as usize;
+    let period = 2.0 * PI / omega;
+    let per_period = (period / dt).round() as usize;
+    let periods = (40.0 * semichord / period).ceil().max(2.0) as usize;
     let steps = per_period * periods;
-    // Least squares of cl on [1, cos, sin] over the last period.
+    // Least squares of cl and cm on [1, cos, sin] over the last period.
     let mut normal = Matrix3::zeros();
-    let mut rhs = Vector3::zeros();
-    for step in 1..=steps {
-        let t = step as f64 * dt;
+    let (mut rhs_cl, mut rhs_cm) = (Vector3::zeros(), Vector3::zeros());
+    for n in 1..=steps {
+        let t = n as f64 * dt;
         let (q, qdot) = state(t);
         solver.advance(dt, &q, &qdot)?;
-        if step > steps - per_period {
+        if n > steps - per_period {
             let basis = Vector3::new(1.0, (omega * t).cos(), (omega * t).sin());
             normal += basis * basis.transpose();
-            rhs += basis * solver.loads().strip_cl[0];
+            rhs_cl += basis * solver.loads().strip_cl[0];
+            rhs_cm += basis * solver.loads().strip_cm[0];
         }
     }
-    let fit = normal
-        .lu()
-        .solve(&rhs)
-        .ok_or_else(|| VlmError::Singular("harmonic fit".into()))?;
-    // cl = Re(L e^{i omega t}) = L_re cos - L_im sin.
-    Ok(Complex::new(fit[1], -fit[2]) / per_unit)
+    let lu = normal.lu();
+    let mut fitted = [rhs_cl, rhs_cm].map(|rhs| {
+        lu.solve(&rhs)
+            // x = Re(X e^{i omega t}) = X_re cos - X_im sin.
+            .map(|f| Complex::new(f[1], -f[2]) / per_unit)
+    });
+    match (fitted[0].take(), fitted[1].take()) {
+        (Some(cl), Some(cm)) => Ok(SectionResponse { cl, cm }),
+        _ => Err(VlmError::Singular("harmonic fit".into())),
+    }
 }
 
-/// Item 5: harmonic pitch and plunge at k = 0.1 and 0.5, lift amplitude within 3 % and phase
-/// within 3 deg of Theodorsen.
-pub fn theodorsen_harmonic(fidelity: Fidelity) -> Result<Vec<ValidationRow>, VlmError> {
-    let chordwise = |k: f64| match (fidelity, k > 0.3) {
-        (Fidelity::Standard, true) => 16,
-        (Fidelity::Standard, false) => 8,
-        (Fidelity::Refined, true) => 32,
-        (Fidelity::Refined, false) => 16,
-    };
+/// The harmonic cases of the suite: pitch about the quarter chord, the mid-chord and a = -0.2,
+/// and plunge (moment about the quarter chord).
+const HARMONIC_MOTIONS: [(HarmonicMotion, f64); 4] = [
+    (HarmonicMotion::Pitch, -0.5),
+    (HarmonicMotion::Pitch, 0.0),
+    (HarmonicMotion::Pitch, -0.2),
+    (HarmonicMotion::Plunge, -0.5),
+];
+
+/// The four rows (abs and phase of cl and cm) of one harmonic case against Theodorsen.
+fn harmonic_rows(
+    case: &HarmonicCase,
+    (lift_tolerance, moment_tolerance): (f64, f64),
+    phase_tolerance_deg: f64,
+) -> Result<Vec<ValidationRow>, VlmError> {
+    let reference = theodorsen_response(case.k, case.motion, case.axis).ok_or_else(|| {
+        VlmError::InvalidConfig(format!("k = {} is not in Theodorsen's table", case.k))
+    })?;
+    let computed = harmonic_response(case)?;
+    let what = format!(
+        "{} (a = {}), k = {}, AR {TWO_DIMENSIONAL_ASPECT_RATIO} mid-span, {}",
+        case.motion.label(),
+        case.axis,
+        case.k,
+        two_dimensional_grid(case.chordwise, case.step)
+    );
+    let note = "Theodorsen with C(k) of validation.md; no 3-D correction";
     let mut rows = Vec::new();
-    for k in [0.1, 0.5] {
-        for motion in [HarmonicMotion::Plunge, HarmonicMotion::Pitch] {
-            let reference = theodorsen_lift(k, motion).expect("tabulated k");
-            let m = chordwise(k);
-            let periods = if k > 0.3 { 3 } else { 2 };
-            let computed = harmonic_lift(k, motion, m, periods)?;
-            let what = match motion {
-                HarmonicMotion::Plunge => "plunge",
-                HarmonicMotion::Pitch => "pitch about c/4",
-            };
-            let grid = format!("{m}x{TWO_DIMENSIONAL_SPANWISE}, dt = 1");
-            rows.push(ValidationRow::new(
-                format!("Theodorsen |cl| per unit amplitude, {what}, k = {k}, AR {TWO_DIMENSIONAL_ASPECT_RATIO} mid-span, {grid}"),
-                reference.norm(),
-                computed.norm(),
-                0.03,
-                Metric::Relative,
-                "Theodorsen with C(k) of validation.md; no 3-D correction",
-            ));
-            rows.push(ValidationRow::new(
-                format!("Theodorsen lift phase (deg), {what}, k = {k}, {grid}"),
-                reference.arg().to_degrees(),
-                computed.arg().to_degrees(),
-                3.0,
-                Metric::Absolute,
-                "phase of lift relative to the motion (the lattice's lag shrinks as the grid and step are refined together)",
-            ));
-        }
+    for (name, r, c, magnitude_tolerance) in [
+        ("cl", reference.cl, computed.cl, lift_tolerance),
+        (
+            "cm about the axis",
+            reference.cm,
+            computed.cm,
+            moment_tolerance,
+        ),
+    ] {
+        rows.push(ValidationRow::new(
+            format!("Theodorsen |{name}|, {what}"),
+            r.norm(),
+            c.norm(),
+            magnitude_tolerance,
+            Metric::Relative,
+            note,
+        ));
+        rows.push(ValidationRow::new(
+            format!("Theodorsen {name} phase (deg), {what}"),
+            r.arg().to_degrees(),
+            // The phase difference, unwrapped about the reference.
+            r.arg().to_degrees() + (c / r).arg().to_degrees(),
+            phase_tolerance_deg,
+            Metric::Absolute,
+            note,
+        ));
     }
     Ok(rows)
+}
+
+/// Item 5: harmonic pitch (three axes) and plunge against Theodorsen, lift and moment.
+/// Standard: 16 rings, k = 0.5 at steps of 1, 0.5 and 0.25 transits and k = 0.1 at one transit,
+/// within 3 % and 3 deg; the plunge moment about the quarter chord (a pure added-mass moment, the
+/// most sensitive number here) within 3.5 %. Refined: 32 rings, k = 0.1 ... 1 at steps of 1 and
+/// 0.5, within 1.5 % and 1.5 deg up to k = 0.5 and 3 % and 3 deg at k = 1.
+pub fn theodorsen_harmonic(fidelity: Fidelity) -> Result<Vec<ValidationRow>, VlmError> {
+    let (chordwise, runs): (usize, Vec<(f64, f64)>) = match fidelity {
+        Fidelity::Standard => (16, vec![(0.1, 1.0), (0.5, 1.0), (0.5, 0.5), (0.5, 0.25)]),
+        Fidelity::Refined => (
+            32,
+            [0.1, 0.3, 0.5, 1.0]
+                .iter()
+                .flat_map(|&k| [1.0, 0.5].map(move |step| (k, step)))
+                .collect(),
+        ),
+    };
+    let cases: Vec<HarmonicCase> = runs
+        .iter()
+        .flat_map(|&(k, step)| {
+            HARMONIC_MOTIONS
+                .iter()
+                .map(move |&(motion, axis)| HarmonicCase {
+                    motion,
+                    axis,
+                    k,
+                    chordwise,
+                    step,
+                })
+        })
+        .collect();
+    let rows: Result<Vec<Vec<ValidationRow>>, VlmError> = cases
+        .par_iter()
+        .map(|case| {
+            let plunge = case.motion == HarmonicMotion::Plunge;
+            let (lift, moment, phase_deg) = match fidelity {
+                Fidelity::Refined if case.k <= 0.5 => (0.015, 0.015, 1.5),
+                Fidelity::Refined => (0.03, 0.03, 3.0),
+                Fidelity::Standard if plunge => (0.03, 0.035, 3.0),
+                Fidelity::Standard => (0.03, 0.03, 3.0),
+            };
+            harmonic_rows(case, (lift, moment), phase_deg)
+        })
+        .collect();
+    Ok(rows?.into_iter().flatten().collect())
 }
 
 /// CL of the AR 4 wing after `steps` steps of an impulsive start at `alpha_deg`, with the given
@@ -606,6 +771,7 @@ pub fn convergence_study() -> Result<Vec<ConvergenceRow>, VlmError> {
                 dt: 0.0,
                 value: v,
                 error: rel(v, tuck_lift_slope(ar)),
+                order: None,
             });
         }
     }
@@ -617,6 +783,7 @@ pub fn convergence_study() -> Result<Vec<ConvergenceRow>, VlmError> {
             dt: 0.0,
             value: v,
             error: rel(v, 0.0601),
+            order: None,
         });
     }
     for (m, n) in [(4, 16), (8, 32), (16, 64)] {
@@ -627,39 +794,10 @@ pub fn convergence_study() -> Result<Vec<ConvergenceRow>, VlmError> {
             dt: 0.0,
             value: v,
             error: rel(v, 1.0),
+            order: None,
         });
     }
-    for (m, substeps) in [(4, 1), (8, 1), (16, 1), (32, 1), (16, 2), (16, 4)] {
-        let phi = wagner_response(m, substeps, &[2.0, 10.0])?;
-        for (s, v) in [2.0, 10.0].iter().zip(phi) {
-            rows.push(ConvergenceRow {
-                case: format!("Wagner phi({s})"),
-                grid: format!("{m}x{TWO_DIMENSIONAL_SPANWISE}"),
-                dt: 1.0 / substeps as f64,
-                value: v,
-                error: rel(v, wagner_jones(*s)),
-            });
-        }
-    }
-    for m in [4, 8, 16, 32] {
-        let v = harmonic_lift(0.5, HarmonicMotion::Pitch, m, 3)?;
-        let r = theodorsen_lift(0.5, HarmonicMotion::Pitch).expect("tabulated k");
-        let grid = format!("{m}x{TWO_DIMENSIONAL_SPANWISE}");
-        rows.push(ConvergenceRow {
-            case: "Theodorsen pitch k=0.5 |cl|".into(),
-            grid: grid.clone(),
-            dt: 1.0,
-            value: v.norm(),
-            error: rel(v.norm(), r.norm()),
-        });
-        rows.push(ConvergenceRow {
-            case: "Theodorsen pitch k=0.5 phase (deg)".into(),
-            grid,
-            dt: 1.0,
-            value: v.arg().to_degrees(),
-            error: v.arg().to_degrees() - r.arg().to_degrees(),
-        });
-    }
+    rows.extend(unsteady_convergence()?);
     for (m, n, steps) in [(4, 8, 48), (4, 12, 48), (8, 24, 96)] {
         let free = impulsive_start(2.0, WakeModel::Free, m, n, steps)?
             .loads()
@@ -673,6 +811,7 @@ pub fn convergence_study() -> Result<Vec<ConvergenceRow>, VlmError> {
             dt: 1.0,
             value: free,
             error: rel(free, prescribed),
+            order: None,
         });
         let turns = tip_wake_turns(&impulsive_start(10.0, WakeModel::Free, m, n, steps)?);
         rows.push(ConvergenceRow {
@@ -681,7 +820,131 @@ pub fn convergence_study() -> Result<Vec<ConvergenceRow>, VlmError> {
             dt: 1.0,
             value: turns,
             error: turns - 0.5,
+            order: None,
         });
+    }
+    Ok(rows)
+}
+
+/// The refinement sequences of the unsteady loads: chordwise rings 4 / 8 / 16 / 32 at each step
+/// of 1, 0.5 and 0.25 panel transits, and steps of 1 / 0.5 / 0.25 / 0.125 transits on 16 rings.
+fn refinement_sequences() -> Vec<Vec<(usize, f64)>> {
+    let mut sequences: Vec<Vec<(usize, f64)>> = STEPS_CHECKED
+        .iter()
+        .map(|&step| [4, 8, 16, 32].iter().map(|&m| (m, step)).collect())
+        .collect();
+    sequences.push([1.0, 0.5, 0.25, 0.125].iter().map(|&f| (16, f)).collect());
+    sequences
+}
+
+/// The convergence rows of one quantity along one sequence, with the observed orders. `value`
+/// gives (computed, reference, whether the error is relative) for a lattice and step.
+fn sequence_rows(
+    case: &str,
+    sequence: &[(usize, f64)],
+    value: impl Fn(usize, f64) -> (f64, f64, bool),
+) -> Vec<ConvergenceRow> {
+    let mut rows: Vec<ConvergenceRow> = Vec::new();
+    for (k, &(m, step)) in sequence.iter().enumerate() {
+        let (computed, reference, relative) = value(m, step);
+        let error = if relative {
+            (computed - reference) / reference
+        } else {
+            computed - reference
+        };
+        let order = (k > 0).then(|| {
+            let (m0, step0) = sequence[k - 1];
+            // On a fixed lattice the step refines; otherwise the panel (the step follows it).
+            let ratio = if m0 == m {
+                step0 / step
+            } else {
+                m as f64 / m0 as f64
+            };
+            (rows[k - 1].error / error).abs().ln() / ratio.ln()
+        });
+        rows.push(ConvergenceRow {
+            case: case.into(),
+            grid: format!("{m}x{TWO_DIMENSIONAL_SPANWISE}"),
+            dt: step,
+            value: computed,
+            error,
+            order,
+        });
+    }
+    rows
+}
+
+/// Grid and step convergence of the unsteady loads on the 2-D wing: Wagner's lift and moment at
+/// s = 2, and harmonic pitch about the quarter chord at k = 0.3 (abs and phase of cl and cm).
+fn unsteady_convergence() -> Result<Vec<ConvergenceRow>, VlmError> {
+    let sequences = refinement_sequences();
+    let mut runs: Vec<(usize, f64)> = sequences.iter().flatten().copied().collect();
+    runs.sort_by(|a, b| a.partial_cmp(b).expect("finite steps"));
+    runs.dedup();
+    let k = 0.3;
+    let results: Result<Vec<_>, VlmError> = runs
+        .par_iter()
+        .map(|&(chordwise, step)| {
+            let indicial = wagner_response(chordwise, step, &[2.0])?;
+            let harmonic = harmonic_response(&HarmonicCase {
+                motion: HarmonicMotion::Pitch,
+                axis: -0.5,
+                k,
+                chordwise,
+                step,
+            })?;
+            Ok(((chordwise, step), indicial, harmonic))
+        })
+        .collect();
+    let results = results?;
+    let lookup = |m: usize, step: f64| {
+        results
+            .iter()
+            .find(|(run, _, _)| *run == (m, step))
+            .expect("every run of the sequences was computed")
+    };
+    let theodorsen = theodorsen_response(k, HarmonicMotion::Pitch, -0.5).expect("tabulated k");
+    let phase =
+        |c: Complex<f64>, r: Complex<f64>| r.arg().to_degrees() + (c / r).arg().to_degrees();
+    let mut rows = Vec::new();
+    for sequence in &sequences {
+        let wagner_2 = WAGNER_EXACT[1].1;
+        rows.extend(sequence_rows("Wagner phi(2)", sequence, |m, f| {
+            (lookup(m, f).1.phi[0], wagner_2, true)
+        }));
+        rows.extend(sequence_rows(
+            "Wagner moment ratio s=2",
+            sequence,
+            |m, f| (lookup(m, f).1.moment_ratio[0], wagner_2, true),
+        ));
+        rows.extend(sequence_rows("pitch c/4 k=0.3 |cl|", sequence, |m, f| {
+            (lookup(m, f).2.cl.norm(), theodorsen.cl.norm(), true)
+        }));
+        rows.extend(sequence_rows(
+            "pitch c/4 k=0.3 cl phase (deg)",
+            sequence,
+            |m, f| {
+                (
+                    phase(lookup(m, f).2.cl, theodorsen.cl),
+                    theodorsen.cl.arg().to_degrees(),
+                    false,
+                )
+            },
+        ));
+        rows.extend(sequence_rows("pitch c/4 k=0.3 |cm|", sequence, |m, f| {
+            (lookup(m, f).2.cm.norm(), theodorsen.cm.norm(), true)
+        }));
+        rows.extend(sequence_rows(
+            "pitch c/4 k=0.3 cm phase (deg)",
+            sequence,
+            |m, f| {
+                (
+                    phase(lookup(m, f).2.cm, theodorsen.cm),
+                    theodorsen.cm.arg().to_degrees(),
+                    false,
+                )
+            },
+        ));
     }
     Ok(rows)
 }
