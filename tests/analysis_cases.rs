@@ -81,7 +81,7 @@ fn the_history_run_takes_the_case_speed_and_draws_the_wake() {
     let done = run("rigid_below.json");
     let stdout = String::from_utf8_lossy(&done.stdout);
     assert!(done.status.success(), "{stdout}");
-    assert!(stdout.contains("at 14.7 m/s"), "{stdout}");
+    assert!(stdout.contains("at 15.6 m/s"), "{stdout}");
     for file in ["history.csv", "history_motion.png", "wake.png"] {
         let bytes = std::fs::read(out.path().join(file)).unwrap();
         assert!(bytes.len() > 100, "{file}");

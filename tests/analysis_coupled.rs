@@ -7,14 +7,17 @@ use uvlm_fmu::analysis::vtk::{solver_panels, VtkSeries};
 use uvlm_fmu::structure::pitch_plunge::{PitchPlunge, PitchPlungeParameters};
 use uvlm_fmu::vlm::{ShapeBasis, SurfaceSpec, UnsteadySolver, UvlmConfig, WakeModel};
 
-/// A small rigid wing (2 x 4 panels per semispan, AR 8) on the default PitchPlunge support
+/// A small rigid wing (`chordwise` x 4 panels per semispan, AR 8) on the default PitchPlunge support
 /// (1 Hz plunge, 2.5 Hz pitch) made 200 times heavier and stiffer (mass ratio about 26, as a
 /// real wing; the fixed-point coupling is not meant for structures lighter than the air they
 /// move), with the elastic axis at 40 % chord.
-fn small_run(density: f64, speed: f64) -> (CoupledRun<PitchPlunge>, f64) {
+fn small_run(density: f64, speed: f64, chordwise: usize) -> (CoupledRun<PitchPlunge>, f64) {
     let chord = 1.0;
-    let mut aero =
-        UvlmConfig::single_wing(SurfaceSpec::rectangular(4.0, chord, 2, 4), speed, density);
+    let mut aero = UvlmConfig::single_wing(
+        SurfaceSpec::rectangular(4.0, chord, chordwise, 4),
+        speed,
+        density,
+    );
     aero.wake = WakeModel::Prescribed;
     aero.max_wake_rows = Some(20);
     let q0 = [0.0, 0.02];
@@ -27,7 +30,7 @@ fn small_run(density: f64, speed: f64) -> (CoupledRun<PitchPlunge>, f64) {
     .unwrap();
     solver.start_from_steady(&q0).unwrap();
     let structure = PitchPlunge::new(heavy_support(), [q0[0], q0[1], 0.0, 0.0], 0.0).unwrap();
-    let dt = 0.5 * chord / 2.0 / speed;
+    let dt = 0.5 * chord / chordwise as f64 / speed;
     (
         CoupledRun::new(solver, structure, CouplingOptions::default()).unwrap(),
         dt,
@@ -48,7 +51,7 @@ fn heavy_support() -> PitchPlungeParameters {
 /// With (almost) no air the coupled run vibrates at the support's natural frequencies.
 #[test]
 fn vacuum_limit_recovers_the_structural_frequencies() {
-    let (mut run, dt) = small_run(1e-9, 20.0);
+    let (mut run, dt) = small_run(1e-9, 20.0, 2);
     let history = run.march(dt, 1000).unwrap();
     let expected = heavy_support().linearized_frequencies();
     let modes = fit_damped_sinusoids(
@@ -77,10 +80,11 @@ fn vacuum_limit_recovers_the_structural_frequencies() {
 }
 
 /// In air, at a low speed, the aerodynamic damping makes the motion decay, and every step's
-/// corrector converged in a few iterations.
+/// corrector converged in a few iterations. The pitch mode's reduced frequency is 1.6 here, so
+/// the chord needs 4 rings: on 2 the lattice's pitch damping is too coarse to decide the sign.
 #[test]
 fn low_speed_motion_decays_with_few_corrector_iterations() {
-    let (mut run, dt) = small_run(1.225, 5.0);
+    let (mut run, dt) = small_run(1.225, 5.0, 4);
     let history = run.march(dt, 600).unwrap();
     let stability = stability_of_history(&history, 0.1).unwrap();
     println!(
@@ -98,7 +102,7 @@ fn low_speed_motion_decays_with_few_corrector_iterations() {
 #[test]
 fn vtk_series_of_a_run_shows_the_growing_wake() {
     let dir = tempfile::tempdir().unwrap();
-    let (mut run, dt) = small_run(1.225, 10.0);
+    let (mut run, dt) = small_run(1.225, 10.0, 2);
     let mut series = VtkSeries::create(dir.path(), "wing").unwrap();
     let mut wake_panels = Vec::new();
     run.march_with(dt, 3, |_, state| {

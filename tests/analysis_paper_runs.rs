@@ -9,7 +9,7 @@ use uvlm_fmu::analysis::coupled::CoupledHistory;
 use uvlm_fmu::analysis::damped_sinusoids::DampedSinusoid;
 
 /// The shipped case examples/cases/rigid_below.json (the Hodges & Pierce section, omega_alpha
-/// = 20 rad/s, chord 1 m, on a wing of aspect ratio 40 with a coarse 2 x 6 lattice per semispan
+/// = 20 rad/s, chord 1 m, on a wing of aspect ratio 40 with a coarse 4 x 6 lattice per semispan (one panel transit per step)
 /// and a 10-chord flat wake; its flutter speed is `CRITICAL_M_S`) with a cubic pitch spring
 /// `pitch_cubic_ratio` k_alpha, the disturbance `initial_q` and the run's duration (s).
 fn rigid_case(pitch_cubic_ratio: f64, initial_q: [f64; 2], duration_s: f64) -> AeroelasticCase {
@@ -30,8 +30,8 @@ fn rigid_case(pitch_cubic_ratio: f64, initial_q: [f64; 2], duration_s: f64) -> A
 }
 
 /// Flutter speed of `rigid_case` (m/s): `uvlm-fmu flutter --case examples/cases/rigid_below.json`
-/// (bracket 19.63 .. 19.70 m/s, 14.85 rad/s; the fine-lattice result is in the README).
-const CRITICAL_M_S: f64 = 19.67;
+/// (bracket 20.81 .. 20.89 m/s, 14.40 rad/s; the fine-lattice result is in the README).
+const CRITICAL_M_S: f64 = 20.86;
 
 /// Uncoupled natural frequencies of the section (rad/s): plunge sigma omega_alpha, pitch
 /// omega_alpha.
@@ -78,7 +78,7 @@ fn above_critical_the_periods_lock_to_one_between_the_uncoupled_ones() {
     // After the transition from the disturbance, and before the amplitude grows large enough
     // for the lattice's geometric nonlinearity to bend the period (it levels off near 1.2 rad).
     let locked = |channel| {
-        h.strongest_oscillation(channel, h.samples_between(1.0, 2.5))
+        h.strongest_oscillation(channel, h.samples_between(0.6, 1.8))
             .unwrap()
             .unwrap()
     };

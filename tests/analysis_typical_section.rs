@@ -1,15 +1,16 @@
-//! The Hodges & Pierce typical section (issue 6) as a rigid wing of large aspect ratio on the
-//! pitch-plunge structure, run as `uvlm-fmu flutter --case examples/cases/typical_section.json`
-//! runs it (the lattice, time step and wake of the case file), against Theodorsen's exact
+//! The Hodges & Pierce typical section (issue 6) as a rigid wing of aspect ratio 200 on the
+//! pitch-plunge structure, from examples/cases/typical_section.json, against Theodorsen's exact
 //! two-dimensional flutter point (validation.md): U_F / (b omega_alpha) = 2.184,
 //! omega_F / omega_alpha = 0.649.
 //!
-//! To fit the CI budget the sweep is narrowed to two speeds, -6 % and +5 % about the reference,
-//! and narrowed once (two more runs): the growth rate is nearly linear in the speed across such a
-//! bracket (in the case's own sweep, plotted in README.md, its slope is 0.59 1/s per m/s from
-//! 20.7 to 21.1 m/s and 0.62 from 21.1 to 22.0 m/s), so the interpolated zero is within a few
-//! hundredths of a m/s of a tight bisection's (21.90 m/s), and the +-3 % check is stricter than
-//! the bracket.
+//! The case file's lattice (16 x 12 per semispan, one panel transit per step, a 10-chord wake)
+//! gives 2.1854 (+0.06 %) and 0.6644 (+2.4 %) in a full search (README). To fit the CI budget this
+//! test runs the same case on 8 chordwise rings, which the study puts at 2.1661 (-0.8 %) and
+//! 0.6782 (+4.5 %): the speed converges from below and the frequency from above as the chord is
+//! refined (8, 16, 32 rings), so the tolerances here (2 % and 5 %) are those of the coarser
+//! lattice, not of the method. The sweep is narrowed to two speeds, -6 % and +5 % about the
+//! reference, and narrowed once (two more runs): the growth rate is nearly linear in the speed
+//! across such a bracket.
 
 use uvlm_fmu::analysis::case::{AeroelasticCase, SpeedRange};
 
@@ -19,10 +20,13 @@ const SPEED_INDEX: f64 = 2.184;
 const FREQUENCY_RATIO: f64 = 0.649;
 
 #[test]
-fn typical_section_flutters_within_three_percent_of_theodorsen() {
+fn typical_section_on_eight_rings_flutters_near_theodorsen() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("examples/cases/typical_section.json");
     let mut case = AeroelasticCase::load(&path).unwrap();
+    let surface = &mut case.aero.surfaces[0];
+    surface.chordwise_panels = 8;
+    case.aero.max_wake_rows = Some(80);
     let (_, b, omega_alpha) = case.typical_section().unwrap();
     let reference_speed = SPEED_INDEX * b * omega_alpha;
     case.speeds = SpeedRange {
@@ -44,11 +48,11 @@ fn typical_section_flutters_within_three_percent_of_theodorsen() {
         result.points.len()
     );
     assert!(
-        (index / SPEED_INDEX - 1.0).abs() < 0.03,
+        (index / SPEED_INDEX - 1.0).abs() < 0.02,
         "speed index {index}"
     );
     assert!(
-        (ratio / FREQUENCY_RATIO - 1.0).abs() < 0.03,
+        (ratio / FREQUENCY_RATIO - 1.0).abs() < 0.05,
         "frequency ratio {ratio}"
     );
 }

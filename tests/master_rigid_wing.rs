@@ -111,7 +111,7 @@ fn the_coupled_result_converges_with_the_step_and_loose_coupling_lags() {
     let (dir, ssd) = example_system(
         EXAMPLE,
         &[(
-            r#"name="max_wake_rows"><ssv:Integer value="120"/>"#,
+            r#"name="max_wake_rows"><ssv:Integer value="107"/>"#,
             r#"name="max_wake_rows"><ssv:Integer value="0"/>"#,
         )],
     );

@@ -201,9 +201,21 @@ fn lattice_views_cover_wing_and_wake() {
     assert!(bound.pressure_jump_pa.iter().all(|p| p.is_finite()));
     let wake = &s.wake_lattice()[0];
     assert_eq!((wake.rows, wake.gamma.len()), (4, 12));
-    // The prescribed wake leaves with the free stream: row 3 lies 3 U dt behind the trailing edge.
-    let dx = wake.nodes[3 * 5][0] - wake.nodes[0][0];
-    assert!((dx - 3.0 * 20.0 * 0.05).abs() < 1e-9, "{dx}");
+    // The prescribed wake leaves with the free stream: the row shed two steps ago lies 2 U dt
+    // behind the newest shed line (row 3 is the trailing row of the start, not a shed line).
+    let dx = wake.nodes[2 * 5][0] - wake.nodes[0][0];
+    assert!((dx - 2.0 * 20.0 * 0.05).abs() < 1e-9, "{dx}");
+}
+
+#[test]
+fn a_step_too_short_for_the_wake_is_an_error_naming_it() {
+    let mut s = UnsteadySolver::new(&wing(2.0, 1.0, 2, 3), rigid()).unwrap();
+    let e = s.advance(1e-12, &[0.0, 0.0], &[0.0, 0.0]).unwrap_err();
+    assert!(
+        matches!(e, VlmError::InvalidInput(_)) && e.to_string().contains("dt = 0.000000000001 s"),
+        "{e}"
+    );
+    assert_eq!(s.time(), 0.0, "the state is unchanged");
 }
 
 #[test]

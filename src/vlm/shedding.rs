@@ -16,8 +16,9 @@
 //! ```
 //!
 //! For s = l, x = 1/2: the shed vortex a quarter panel behind the trailing edge, where the
-//! quarter-panel shifted rings put it. For s > l, x s tends to (l + s) / 4 (Katz & Plotkin's shed
-//! vortex at about 0.25 U dt behind the trailing edge). For s < l the line moves forward, to the
+//! quarter-panel shifted rings put it. For l < s < 5 l it lies 0.25 to 0.26 s behind the trailing
+//! edge (Katz & Plotkin's shed vortex at about 0.25 U dt), for longer steps a smaller fraction
+//! (about s / (ln(s / l) + 1.4) behind the control point). For s < l the line moves forward, to the
 //! trailing edge itself at s = l / 4 and ahead of it below that (0.14 l behind the control point
 //! as s -> 0). A line held a quarter panel behind the trailing edge whatever the step makes the
 //! trailing-edge region inconsistent, and the lattice's unsteady pitching moment then converges to
@@ -27,10 +28,10 @@
 const DIGAMMA_HALF: f64 = -1.963_510_026_021_423_5;
 
 /// The digamma function psi(x) = d ln Gamma(x) / dx for x > 0 (absolute error below 1e-13):
-/// upward recurrence to x >= 8, then the asymptotic series.
+/// upward recurrence to x >= 16, then the asymptotic series.
 fn digamma(mut x: f64) -> f64 {
     let mut shift = 0.0;
-    while x < 8.0 {
+    while x < 16.0 {
         shift -= 1.0 / x;
         x += 1.0;
     }
@@ -87,10 +88,12 @@ mod tests {
         assert!((shed_line_distance(l, l) - 0.5 * l).abs() < 1e-14);
         // A quarter panel per step: exactly on the trailing edge (digamma(1) = digamma(1/2) + ln 4).
         assert!((shed_line_distance(l, 0.25 * l) - 0.25 * l).abs() < 1e-14);
-        // Long steps: Katz & Plotkin's quarter of the step behind the trailing edge.
-        let s = 40.0 * l;
-        let behind_te = shed_line_distance(l, s) - 0.25 * l;
-        assert!((behind_te / s - 0.25).abs() < 1e-3, "{}", behind_te / s);
+        // Longer steps: Katz & Plotkin's quarter of the step behind the trailing edge.
+        for (ratio, fraction) in [(2.0, 0.262_275), (4.0, 0.250_467)] {
+            let s = ratio * l;
+            let behind_te = shed_line_distance(l, s) - 0.25 * l;
+            assert!((behind_te / s - fraction).abs() < 1e-5, "{}", behind_te / s);
+        }
         // Short steps: ahead of the trailing edge, never ahead of the control point.
         let d = shed_line_distance(l, 1e-6 * l);
         assert!(d > 0.14 * l && d < 0.141 * l, "{}", d / l);

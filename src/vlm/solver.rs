@@ -32,6 +32,13 @@ const STEADY_NEAR_ROWS: usize = 60;
 const STEADY_FAR_LENGTH: f64 = 50.0;
 /// Iterations of the steady free-wake relaxation.
 const RELAXATION_ITERATIONS: usize = 30;
+/// Shortest free-stream travel over one step, in panel lengths: a shorter step would shed wake
+/// rings too thin to carry a circulation meaningfully (and the shed line's offset is resolved
+/// only to round-off relative to the panel).
+const MIN_TRAVEL_PER_PANEL: f64 = 1e-6;
+/// Longest free-stream travel over one step, in panel lengths: beyond it the shed ring and the
+/// last bound ring (which the shed line closes) would reach arithmetic far from the wing.
+const MAX_TRAVEL_PER_PANEL: f64 = 1e6;
 /// Relaxation stops when no node moves more than this fraction of the characteristic length.
 const RELAXATION_TOLERANCE: f64 = 1e-5;
 
@@ -313,6 +320,21 @@ impl UnsteadySolver {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(VlmError::InvalidInput(format!(
                 "time step dt = {dt} s must be positive and finite"
+            )));
+        }
+        let travel = self.config.freestream_m_s * dt;
+        let panel = self.body.characteristic_length_m;
+        if travel < MIN_TRAVEL_PER_PANEL * panel {
+            return Err(VlmError::InvalidInput(format!(
+                "time step dt = {dt} s moves the free stream {travel:e} m, under {MIN_TRAVEL_PER_PANEL:e} \
+                 of the panel length {panel} m: the newest wake ring would degenerate"
+            )));
+        }
+        if travel > MAX_TRAVEL_PER_PANEL * panel {
+            // Not an input error: a shorter step succeeds (an FMU discards the step).
+            return Err(VlmError::WakeBlowUp(format!(
+                "time step dt = {dt} s moves the free stream {travel:e} m, over {MAX_TRAVEL_PER_PANEL:e} \
+                 panel lengths of {panel} m: the newest wake ring would span the flow field"
             )));
         }
         let mut wakes = self.wakes.clone();

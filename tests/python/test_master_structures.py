@@ -65,7 +65,7 @@ def test_one_aero_fmu_with_three_structures(repo, release_binary, fmu_dir, tmp_p
     common = [("../fmu/UvlmAero.fmu", str(aero))]
     # Below the flutter speed, where the response is not dominated by an exponential growth
     # whose rate the held (not ramped) loads of the Python structure would shift.
-    subcritical = [('name="U"><ssv:Real value="25"/>', 'name="U"><ssv:Real value="15"/>')]
+    subcritical = [('name="U"><ssv:Real value="28"/>', 'name="U"><ssv:Real value="15"/>')]
 
     rigid = system(repo, "rigid_wing_flutter.ssd", tmp_path,
                    common + subcritical + [("../fmu/PitchPlunge.fmu", str(fmu_dir / "PitchPlunge.fmu"))])
