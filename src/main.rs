@@ -7,9 +7,13 @@ mod cli;
 
 use clap::{Parser, Subcommand};
 
-/// Unsteady vortex-lattice aeroelasticity as FMI 2.0 co-simulation.
+/// Unsteady vortex-lattice aeroelasticity as FMI 2.0 co-simulation (guide: README.md and docs/).
+///
+/// With no subcommand, runs the default case: the rigid wing on an elastic support above its
+/// flutter speed, UvlmAero.fmu and PitchPlunge.fmu strongly coupled (README.md). Each
+/// subcommand's help names the page of docs/ that explains it.
 #[derive(Parser)]
-#[command(name = "uvlm-fmu", version, about)]
+#[command(name = "uvlm-fmu", version, about, long_about)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -17,19 +21,19 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run the validation suite against the published references.
+    /// Run the validation suite against the published references (docs/validation.md).
     Validate(cli::validate::Args),
-    /// Measure solver speed (kernel rate and the peer cases).
+    /// Measure solver speed: kernel rate and the peer cases (docs/performance.md).
     Bench(cli::bench::Args),
-    /// Write the FMUs (UvlmAero, PitchPlunge, ModalWing) into fmu/.
+    /// Write the FMUs UvlmAero, PitchPlunge, ModalWing into fmu/ (docs/fmus.md).
     Package(cli::package::Args),
-    /// Compute free-vibration modes of a cantilevered beam and write a mode-set file.
+    /// Free-vibration modes of a cantilevered beam, written as a mode-set file (docs/fmus.md).
     Modes(cli::modes::Args),
-    /// Simulate a coupled system described by an SSP (.ssd) file.
+    /// Simulate FMUs coupled in an SSP (.ssd) system with the strong-coupling master (docs/coupling.md).
     Simulate(cli::simulate::Args),
-    /// Static aeroelastic solution (or divergence) of an elastic wing.
+    /// Static aeroelastic solution (or divergence) of an elastic wing (docs/analyses.md).
     Static(cli::static_solution::Args),
-    /// Flutter boundary by time-marching sweeps and bisection.
+    /// Flutter boundary by time-marching sweeps and bisection (docs/analyses.md).
     Flutter(cli::flutter::Args),
 }
 

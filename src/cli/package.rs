@@ -1,7 +1,8 @@
-//! `uvlm-fmu package`: write `fmu/<Model>.fmu` for every registered model.
+//! `uvlm-fmu package`: write `fmu/<Model>.fmu` for every registered model (and, on request, the
+//! generated modelDescription/*.xml and the variable tables of docs/fmus.md).
 
 use std::path::PathBuf;
-use uvlm_fmu::fmi::package;
+use uvlm_fmu::fmi::{doc_tables, package};
 use uvlm_fmu::models::REGISTRY;
 
 /// Options of the subcommand.
@@ -14,6 +15,10 @@ pub struct Args {
     /// `modelDescription/`, which a test compares with the generator).
     #[arg(long)]
     pub write_model_descriptions: Option<PathBuf>,
+    /// Also regenerate the variable tables of this markdown page in place (docs/fmus.md, which a
+    /// test compares with the generator).
+    #[arg(long, value_name = "PAGE")]
+    pub write_variable_tables: Option<PathBuf>,
 }
 
 /// Run the subcommand.
@@ -27,6 +32,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         for path in package::write_model_descriptions(REGISTRY, dir)? {
             println!("wrote {}", path.display());
         }
+    }
+    if let Some(page) = &args.write_variable_tables {
+        doc_tables::write_variable_tables(REGISTRY, page)?;
+        println!("wrote {}", page.display());
     }
     Ok(())
 }

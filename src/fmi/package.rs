@@ -11,9 +11,9 @@
 //! Zips are written to a temporary file in the output folder and renamed into place, so a reader
 //! never sees a half-written FMU.
 
-use crate::fmi::export::catalog::{causality_name, variability_name, Kind};
+use crate::fmi::doc_tables::{variable_columns, COLUMNS};
 use crate::fmi::export::model_description::model_description;
-use crate::fmi::model::{Causality, ModelInfo, VariableType};
+use crate::fmi::model::{Causality, ModelInfo};
 use crate::models::RegisteredModel;
 use anyhow::{bail, Context};
 use std::io::Write;
@@ -161,28 +161,22 @@ pub fn documentation_html(info: &ModelInfo) -> String {
         .variables
         .iter()
         .map(|v| {
-            let (start, unit) = match &v.kind {
-                VariableType::Real { start, unit } => {
-                    (start.map(|s| s.to_string()), unit.unwrap_or("1").to_string())
-                }
-                VariableType::Integer { start } => (start.map(|s| s.to_string()), String::new()),
-                VariableType::Boolean { start } => (start.map(|s| s.to_string()), String::new()),
-                VariableType::String { start } => {
-                    (start.map(|s| format!("\"{s}\"")), String::new())
-                }
-            };
-            format!(
-                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                escape_html(&v.name),
-                causality_name(v.causality),
-                variability_name(v.variability),
-                Kind::of(&v.kind).name(),
-                escape_html(&unit),
-                escape_html(start.as_deref().unwrap_or("")),
-                escape_html(&v.description),
-            )
+            let cells: String = variable_columns(v)
+                .iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    let c = escape_html(c);
+                    if i == 0 {
+                        format!("<td><code>{c}</code></td>")
+                    } else {
+                        format!("<td>{c}</td>")
+                    }
+                })
+                .collect();
+            format!("<tr>{cells}</tr>\n")
         })
         .collect();
+    let header: String = COLUMNS.iter().map(|c| format!("<th>{c}</th>")).collect();
     let outputs: Vec<String> = info
         .variables
         .iter()
@@ -209,7 +203,7 @@ serialized (<code>canGetAndSetFMUstate</code>, <code>canSerializeFMUstate</code>
 master iterates a step. Default experiment: {start} s to {stop} s, step {step} s.</p>
 <h2>Variables</h2>
 <table>
-<tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>
+<tr>{header}</tr>
 {rows}</table>
 <h2>Using it from fmpy</h2>
 <pre>
