@@ -28,13 +28,37 @@ fn pages() -> Vec<PathBuf> {
     pages
 }
 
-/// The targets of the markdown links and images `](target)` of `text`, without `#anchor`.
-fn link_targets(text: &str) -> Vec<&str> {
+/// The targets of the markdown links and images `](target)` of `text`, as (file, anchor); the
+/// file is empty for a link within the page.
+fn link_targets(text: &str) -> Vec<(&str, Option<&str>)> {
     text.split("](")
         .skip(1)
         .filter_map(|rest| rest.split(')').next())
-        .map(|target| target.split('#').next().unwrap_or_default())
         .filter(|target| !target.is_empty() && !target.contains("://"))
+        .map(|target| match target.split_once('#') {
+            Some((file, anchor)) => (file, Some(anchor)),
+            None => (target, None),
+        })
+        .collect()
+}
+
+/// The anchors GitHub gives the headings of a markdown page: lower case, spaces to hyphens,
+/// punctuation other than `-` and `_` dropped.
+fn anchors(text: &str) -> Vec<String> {
+    text.lines()
+        .filter(|line| line.starts_with('#'))
+        .map(|line| {
+            line.trim_start_matches('#')
+                .trim()
+                .to_lowercase()
+                .chars()
+                .filter_map(|c| match c {
+                    ' ' => Some('-'),
+                    c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
+                    _ => None,
+                })
+                .collect()
+        })
         .collect()
 }
 
@@ -61,24 +85,41 @@ fn fmus_page_tables_are_the_models_tables() {
 }
 
 #[test]
-fn relative_links_name_existing_files() {
+fn relative_links_name_existing_files_and_headings() {
     let repo = Path::new(REPO);
     let mut broken = Vec::new();
     for page in pages() {
         let text = std::fs::read_to_string(&page).unwrap();
         let folder = page.parent().unwrap();
-        for target in link_targets(&text) {
-            let resolved = folder.join(target);
-            let from_repo = resolved
-                .strip_prefix(repo)
-                .map(|p| p.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            if !resolved.exists() && !PLANNED_PAGES.contains(&from_repo.as_str()) {
-                broken.push(format!("{}: {target}", page.display()));
+        for (file, anchor) in link_targets(&text) {
+            let resolved = if file.is_empty() {
+                page.clone()
+            } else {
+                folder.join(file)
+            };
+            if !resolved.exists() {
+                let from_repo = resolved.strip_prefix(repo).unwrap_or(&resolved);
+                if !PLANNED_PAGES.iter().any(|p| Path::new(p) == from_repo) {
+                    broken.push(format!("{}: {file}", page.display()));
+                }
+                continue;
+            }
+            if let Some(anchor) = anchor {
+                let target = std::fs::read_to_string(&resolved).unwrap_or_default();
+                if !anchors(&target).iter().any(|a| a == anchor) {
+                    broken.push(format!(
+                        "{}: {file}#{anchor} has no such heading",
+                        page.display()
+                    ));
+                }
             }
         }
     }
-    assert!(broken.is_empty(), "links to missing files:\n{}", broken.join("\n"));
+    assert!(
+        broken.is_empty(),
+        "links to missing files or headings:\n{}",
+        broken.join("\n")
+    );
 }
 
 #[test]
@@ -93,7 +134,10 @@ fn every_subcommand_help_names_an_existing_page() {
         "package", "modes", "simulate", "flutter", "static", "validate", "bench",
     ];
     for sub in subcommands {
-        assert!(top.contains(sub), "`uvlm-fmu --help` does not list {sub}:\n{top}");
+        assert!(
+            top.contains(sub),
+            "`uvlm-fmu --help` does not list {sub}:\n{top}"
+        );
         let text = help(&[sub]);
         let first = text.lines().next().unwrap_or_default();
         let page = first

@@ -38,9 +38,10 @@ const END_MARKER: &str = "<!-- end variables -->";
 /// string start values quoted).
 pub fn variable_columns(v: &Variable) -> [String; 7] {
     let (start, unit) = match &v.kind {
-        VariableType::Real { start, unit } => {
-            (start.map(|s| s.to_string()), unit.unwrap_or("1").to_string())
-        }
+        VariableType::Real { start, unit } => (
+            start.map(|s| s.to_string()),
+            unit.unwrap_or("1").to_string(),
+        ),
         VariableType::Integer { start } => (start.map(|s| s.to_string()), String::new()),
         VariableType::Boolean { start } => (start.map(|s| s.to_string()), String::new()),
         VariableType::String { start } => (start.map(|s| format!("\"{s}\"")), String::new()),
@@ -112,7 +113,12 @@ pub fn update_variable_tables(
         lines
             .by_ref()
             .find(|(_, l)| l.trim_end() == END_MARKER)
-            .with_context(|| format!("line {}: the table of {id} has no `{END_MARKER}`", number + 1))?;
+            .with_context(|| {
+                format!(
+                    "line {}: the table of {id} has no `{END_MARKER}`",
+                    number + 1
+                )
+            })?;
         out.push_str(&variable_table_markdown(info));
         out.push_str(END_MARKER);
         out.push('\n');
@@ -132,8 +138,8 @@ pub fn write_variable_tables(
     registry: &[RegisteredModel],
     path: &std::path::Path,
 ) -> anyhow::Result<()> {
-    let page = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+    let page =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let updated = update_variable_tables(&page, &path.to_string_lossy(), registry)?;
     std::fs::write(path, updated).with_context(|| format!("cannot write {}", path.display()))
 }
@@ -157,7 +163,10 @@ mod tests {
         assert!(!updated.contains("stale"));
         assert!(updated.contains(&variable_table_markdown(&(model.info)())));
         // Regenerating is idempotent.
-        assert_eq!(update_variable_tables(&updated, "p.md", &[model]).unwrap(), updated);
+        assert_eq!(
+            update_variable_tables(&updated, "p.md", &[model]).unwrap(),
+            updated
+        );
     }
 
     #[test]
