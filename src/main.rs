@@ -13,8 +13,17 @@ use clap::{Parser, Subcommand};
 /// flutter speed, UvlmAero.fmu and PitchPlunge.fmu strongly coupled (README.md). Each
 /// subcommand's help names the page of docs/ that explains it.
 #[derive(Parser)]
-#[command(name = "uvlm-fmu", version, about, long_about)]
+#[command(
+    name = "uvlm-fmu",
+    version,
+    about,
+    long_about,
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
+    /// Without a subcommand: stop time of the default case (s) [default: 4].
+    #[arg(long, value_name = "T")]
+    stop: Option<f64>,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -40,7 +49,7 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => cli::default_case::run(),
+        None => cli::default_case::run(cli.stop),
         Some(Command::Validate(a)) => cli::validate::run(&a),
         Some(Command::Bench(a)) => cli::bench::run(&a),
         Some(Command::Package(a)) => cli::package::run(&a),

@@ -9,10 +9,11 @@ use uvlm_fmu::master::default_case;
 /// Where the default case writes everything, relative to the working directory.
 const OUT_DIR: &str = "out/rigid_wing_flutter";
 
-/// Run the default case.
-pub fn run() -> anyhow::Result<()> {
+/// Run the default case, to `stop` (s) when given instead of the system's stop time.
+pub fn run(stop: Option<f64>) -> anyhow::Result<()> {
     let out = Path::new(OUT_DIR);
-    let (ssd, options) = default_case::prepare(out)?;
+    let (ssd, mut options) = default_case::prepare(out)?;
+    options.stop_time = stop;
     let mut stdout = std::io::stdout();
     let _ = writeln!(
         stdout,

@@ -38,12 +38,16 @@ SUBSTITUTIONS = {
         "--wake-rows": "8",
         "--count": "2",
         "--tolerance": "1000",
-        "--duration": "0.2",
+        "--duration": "1.0",
     },
     "static": {"--chordwise": "2", "--spanwise": "4", "--wake-rows": "8"},
 }
 
+# The default case (`uvlm-fmu` without a subcommand).
+DEFAULT_CASE = {"--stop": "0.1"}
+
 SUBCOMMAND = re.compile(r"\buvlm-fmu\s+(\w+)")
+DEFAULT_CASE_COMMAND = re.compile(r"\buvlm-fmu(\s+--|$)")
 
 
 def runnable_blocks(page):
@@ -75,9 +79,11 @@ def substitute(line):
     for pattern, replacement in REWRITES:
         code = pattern.sub(replacement, code)
     match = SUBCOMMAND.search(code)
-    if match and match.group(1) in SUBSTITUTIONS:
-        for option, value in SUBSTITUTIONS[match.group(1)].items():
-            code = set_option(code, option, value)
+    options = SUBSTITUTIONS.get(match.group(1), {}) if match else {}
+    if DEFAULT_CASE_COMMAND.search(code):
+        options = DEFAULT_CASE
+    for option, value in options.items():
+        code = set_option(code, option, value)
     return code
 
 
@@ -102,7 +108,7 @@ def scratch_folder(tmp_path, fmu_dir):
 
 
 def test_substitutions_keep_the_command_and_shrink_the_case():
-    assert substitute("cargo run --release") == "uvlm-fmu"
+    assert substitute("cargo run --release") == "uvlm-fmu --stop 0.1"
     assert substitute("cargo run --release -- package --out fmu") == "uvlm-fmu package --out fmu"
     assert (
         substitute("uvlm-fmu simulate a.ssd --stop 4 --out o   # note")
