@@ -1,6 +1,7 @@
 //! The documentation cannot drift from the code: the variable tables of docs/fmus.md are the
-//! models' tables, every relative link of README.md and docs/ names an existing file, and every
-//! subcommand's help names an existing page. (The runnable blocks of the pages are run by
+//! models' tables, every relative link of README.md and docs/ names an existing file and heading,
+//! every subcommand's help names an existing page, README.md starts with the two commands and
+//! stays short, and the figures stay small. (The runnable blocks of the pages are run by
 //! tests/python/test_docs.py.)
 
 use std::path::{Path, PathBuf};
@@ -147,6 +148,42 @@ fn every_subcommand_help_names_an_existing_page() {
         assert!(
             Path::new(REPO).join(page).is_file(),
             "`uvlm-fmu {sub} --help` names {page}, which does not exist"
+        );
+    }
+}
+
+#[test]
+fn readme_starts_with_the_two_commands_and_stays_short() {
+    let readme = std::fs::read_to_string(Path::new(REPO).join("README.md")).unwrap();
+    let first_block = readme
+        .split("```sh\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .unwrap_or_default();
+    assert_eq!(
+        first_block,
+        "cargo run --release          # the built-in default case\n\
+         scripts/test-all             # every test (installs its Python venv in .venv by itself)\n",
+        "README.md's first block must be the two commands"
+    );
+    let lines = readme.lines().count();
+    assert!(
+        lines <= 200,
+        "README.md has {lines} lines; move detail into docs/"
+    );
+}
+
+#[test]
+fn figures_stay_small() {
+    const LIMIT_BYTES: u64 = 150 * 1024;
+    for entry in std::fs::read_dir(Path::new(REPO).join("docs/figures")).unwrap() {
+        let path = entry.unwrap().path();
+        let bytes = std::fs::metadata(&path).unwrap().len();
+        assert!(
+            bytes <= LIMIT_BYTES,
+            "{} is {bytes} bytes, over {LIMIT_BYTES}; quantize it with \
+             `pngquant --quality=70-95 --speed 1 --strip` (docs/architecture.md)",
+            path.display()
         );
     }
 }
