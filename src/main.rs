@@ -7,36 +7,49 @@ mod cli;
 
 use clap::{Parser, Subcommand};
 
-/// Unsteady vortex-lattice aeroelasticity as FMI 2.0 co-simulation.
+/// Unsteady vortex-lattice aeroelasticity as FMI 2.0 co-simulation (guide: README.md and docs/).
+///
+/// With no subcommand, runs the default case: the rigid wing on an elastic support above its
+/// flutter speed, UvlmAero.fmu and PitchPlunge.fmu strongly coupled (README.md). Each
+/// subcommand's help names the page of docs/ that explains it.
 #[derive(Parser)]
-#[command(name = "uvlm-fmu", version, about)]
+#[command(
+    name = "uvlm-fmu",
+    version,
+    about,
+    long_about,
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
+    /// Without a subcommand: stop time of the default case (s) [default: 4].
+    #[arg(long, value_name = "T")]
+    stop: Option<f64>,
     #[command(subcommand)]
     command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run the validation suite against the published references.
+    /// Run the validation suite against the published references (docs/validation.md).
     Validate(cli::validate::Args),
-    /// Measure solver speed (kernel rate and the peer cases).
+    /// Measure solver speed: kernel rate and the peer cases (docs/performance.md).
     Bench(cli::bench::Args),
-    /// Write the FMUs (UvlmAero, PitchPlunge, ModalWing) into fmu/.
+    /// Write the FMUs UvlmAero, PitchPlunge, ModalWing into fmu/ (docs/fmus.md).
     Package(cli::package::Args),
-    /// Compute free-vibration modes of a cantilevered beam and write a mode-set file.
+    /// Free-vibration modes of a cantilevered beam, written as a mode-set file (docs/fmus.md).
     Modes(cli::modes::Args),
-    /// Simulate a coupled system described by an SSP (.ssd) file.
+    /// Simulate FMUs coupled in an SSP (.ssd) system with the strong-coupling master (docs/coupling.md).
     Simulate(cli::simulate::Args),
-    /// Static aeroelastic solution (or divergence) of an elastic wing.
+    /// Static aeroelastic solution (or divergence) of an elastic wing (docs/analyses.md).
     Static(cli::static_solution::Args),
-    /// Flutter boundary by time-marching sweeps and bisection.
+    /// Flutter boundary by time-marching sweeps and bisection (docs/analyses.md).
     Flutter(cli::flutter::Args),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => cli::default_case::run(),
+        None => cli::default_case::run(cli.stop),
         Some(Command::Validate(a)) => cli::validate::run(&a),
         Some(Command::Bench(a)) => cli::bench::run(&a),
         Some(Command::Package(a)) => cli::package::run(&a),
