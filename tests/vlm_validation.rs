@@ -69,3 +69,10 @@ fn the_prescribed_wake_does_not_roll_up() {
     let turns = validation::tip_wake_turns(&solver);
     assert!(turns.abs() < 0.05, "{turns}");
 }
+
+#[test]
+fn observed_order_of_a_second_order_sequence_is_two() {
+    let value = |h: f64| 1.0 + 0.3 * h * h;
+    let order = validation::observed_order(value(0.4), value(0.2), value(0.1), 2.0);
+    assert!((order - 2.0).abs() < 1e-9, "{order}");
+}

@@ -107,8 +107,8 @@ pub struct ConvergenceRow {
     pub value: f64,
     /// Relative error against the case's reference (absolute, in degrees, for phases).
     pub error: f64,
-    /// Observed order of convergence against the previous row of the same refinement sequence,
-    /// log(e_prev / e) / log(h_prev / h) with h the panel length or the step.
+    /// Observed order of convergence from this row and the two before it in the same refinement
+    /// sequence ([`observed_order`]; the panel length or, on a fixed lattice, the step refines).
     pub order: Option<f64>,
 }
 
@@ -844,34 +844,43 @@ fn sequence_rows(
     sequence: &[(usize, f64)],
     value: impl Fn(usize, f64) -> (f64, f64, bool),
 ) -> Vec<ConvergenceRow> {
-    let mut rows: Vec<ConvergenceRow> = Vec::new();
-    for (k, &(m, step)) in sequence.iter().enumerate() {
-        let (computed, reference, relative) = value(m, step);
-        let error = if relative {
-            (computed - reference) / reference
-        } else {
-            computed - reference
-        };
-        let order = (k > 0).then(|| {
-            let (m0, step0) = sequence[k - 1];
-            // On a fixed lattice the step refines; otherwise the panel (the step follows it).
-            let ratio = if m0 == m {
-                step0 / step
+    let values: Vec<f64> = sequence.iter().map(|&(m, f)| value(m, f).0).collect();
+    sequence
+        .iter()
+        .enumerate()
+        .map(|(k, &(m, step))| {
+            let (computed, reference, relative) = value(m, step);
+            let error = if relative {
+                (computed - reference) / reference
             } else {
-                m as f64 / m0 as f64
+                computed - reference
             };
-            (rows[k - 1].error / error).abs().ln() / ratio.ln()
-        });
-        rows.push(ConvergenceRow {
-            case: case.into(),
-            grid: format!("{m}x{TWO_DIMENSIONAL_SPANWISE}"),
-            dt: step,
-            value: computed,
-            error,
-            order,
-        });
-    }
-    rows
+            // Observed order from three successive values (no exact solution needed): the
+            // refinement ratio is that of the panel, or of the step on a fixed lattice.
+            let order = (k >= 2).then(|| {
+                let ratio = if sequence[k - 1].0 == m {
+                    sequence[k - 1].1 / step
+                } else {
+                    m as f64 / sequence[k - 1].0 as f64
+                };
+                observed_order(values[k - 2], values[k - 1], computed, ratio)
+            });
+            ConvergenceRow {
+                case: case.into(),
+                grid: format!("{m}x{TWO_DIMENSIONAL_SPANWISE}"),
+                dt: step,
+                value: computed,
+                error,
+                order,
+            }
+        })
+        .collect()
+}
+
+/// Observed order of convergence of three successive values under a constant refinement ratio:
+/// ln(|v1 - v0| / |v2 - v1|) / ln(ratio).
+pub fn observed_order(v0: f64, v1: f64, v2: f64, ratio: f64) -> f64 {
+    ((v1 - v0) / (v2 - v1)).abs().ln() / ratio.ln()
 }
 
 /// Grid and step convergence of the unsteady loads on the 2-D wing: Wagner's lift and moment at
