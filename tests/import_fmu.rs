@@ -94,7 +94,7 @@ fn missing_and_corrupt_fmus_are_clear_errors() {
         &no_binary,
         &[(
             "modelDescription.xml",
-            fixtures::model_description(true).as_bytes(),
+            fixtures::model_description(FixtureOptions::default()).as_bytes(),
         )],
     );
     let e = Fmu::open(&no_binary).err().unwrap();
@@ -105,7 +105,7 @@ fn missing_and_corrupt_fmus_are_clear_errors() {
     );
 
     let broken = dir.path().join("broken.fmu");
-    let md = fixtures::model_description(true).replace(
+    let md = fixtures::model_description(FixtureOptions::default()).replace(
         "<Real unit=\"m/s\"/></ScalarVariable>",
         "<Real unit=\"m/s\"/></ScalarVariabl>",
     );

@@ -28,28 +28,56 @@ fn run(ssd: &Path, out: &Path, h: f64, coupling: Coupling) -> f64 {
     (cols[1][n] - e[0]).abs().max((cols[2][n] - e[2]).abs())
 }
 
+fn observed_order(errors: &[f64]) -> Vec<f64> {
+    errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
+}
+
+/// Final-time errors of the two-oscillator system built with `options` at h = 0.02, 0.01, 0.005.
+fn errors(options: FixtureOptions, coupling: Coupling) -> Vec<f64> {
+    let (dir, ssd) = system_dir(options, "", CONNECTIONS);
+    let out = dir.path().join("out");
+    [0.02, 0.01, 0.005]
+        .iter()
+        .map(|&h| run(&ssd, &out, h, coupling))
+        .collect()
+}
+
 #[test]
 fn strong_coupling_through_fmi_is_second_order_and_loose_first_order() {
-    let (dir, ssd) = system_dir(FixtureOptions::default(), "", CONNECTIONS);
-    let out = dir.path().join("out");
-    let order =
-        |errors: &[f64]| -> Vec<f64> { errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect() };
-    let steps = [0.02, 0.01, 0.005];
-    let strong: Vec<f64> = steps
-        .iter()
-        .map(|&h| run(&ssd, &out, h, Coupling::Strong))
-        .collect();
-    let loose: Vec<f64> = steps
-        .iter()
-        .map(|&h| run(&ssd, &out, h, Coupling::Jacobi))
-        .collect();
-    eprintln!("strong errors {strong:?} orders {:?}", order(&strong));
-    eprintln!("jacobi errors {loose:?} orders {:?}", order(&loose));
-    for p in order(&strong) {
+    let strong = errors(FixtureOptions::default(), Coupling::Strong);
+    let loose = errors(FixtureOptions::default(), Coupling::Jacobi);
+    eprintln!(
+        "strong errors {strong:?} orders {:?}",
+        observed_order(&strong)
+    );
+    eprintln!(
+        "jacobi errors {loose:?} orders {:?}",
+        observed_order(&loose)
+    );
+    for p in observed_order(&strong) {
         assert!((p - 2.0).abs() < 0.15, "strong order {p}");
     }
-    for p in order(&loose) {
+    for p in observed_order(&loose) {
         assert!((p - 1.0).abs() < 0.2, "loose order {p}");
+    }
+}
+
+/// A C FMU with canInterpolateInputs="false" holds the step's mean input: second order too.
+#[test]
+fn strong_coupling_of_fmus_that_hold_their_inputs_is_second_order() {
+    let held = errors(
+        FixtureOptions {
+            cannot_interpolate: true,
+            ..Default::default()
+        },
+        Coupling::Strong,
+    );
+    eprintln!(
+        "held-input errors {held:?} orders {:?}",
+        observed_order(&held)
+    );
+    for p in observed_order(&held) {
+        assert!((p - 2.0).abs() < 0.15, "held-input order {p}");
     }
 }
 

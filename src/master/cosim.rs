@@ -17,9 +17,10 @@
 //! A serial sweep squares the contraction of a parallel (Jacobi) one and gives the accelerators a
 //! fixed-point map with eigenvalues of one sign, which a scalar Aitken relaxation needs.
 //!
-//! An input is held at the guess for the end of the step, except on a unit that declares
-//! `canInterpolateInputs`: it gets the value at t and the first derivative (x(t+h) - x(t)) / h,
-//! i.e. the input ramps linearly over the step, which makes the coupling second order in h.
+//! A unit that declares `canInterpolateInputs` gets the value at t and the first derivative
+//! (x(t+h) - x(t)) / h, i.e. the input ramps linearly over the step; any other unit holds the
+//! step's mean (x(t) + x(t+h)) / 2 of the guess (DESIGN.md, "Step semantics"). Both keep the
+//! coupling second order in h.
 //!
 //! Loose coupling steps once per communication step with the inputs held at their values at t:
 //! Jacobi steps every unit with the interface at t; Gauss-Seidel steps the units in order, each
@@ -468,33 +469,37 @@ impl Master {
         self.history.truncate(3);
     }
 
-    /// Set unit `u`'s connected inputs from the interface: held at `x_end`, or ramped from
-    /// `x_start` to `x_end` over `h` when the unit interpolates and `ramp` is set.
+    /// Set unit `u`'s connected inputs from the interface. With `coupled` (strong coupling), a
+    /// unit that interpolates gets a ramp from `x_start` to `x_end` over `h`, and one that holds
+    /// its inputs gets the step's mean (x_start + x_end) / 2: the trapezoidal average, so that
+    /// the held input integrates to the right impulse to second order. Otherwise (loose
+    /// coupling) the input is held at `x_end`.
     fn set_inputs(
         &mut self,
         u: usize,
         x_start: &[f64],
         x_end: &[f64],
         h: f64,
-        ramp: bool,
+        coupled: bool,
     ) -> Result<(), UnitError> {
         let inputs = &self.inputs[u];
         if inputs.vrs.is_empty() {
             return Ok(());
         }
         let unit = &mut self.system.units[u];
-        if ramp && inputs.interpolate {
-            let start: Vec<f64> = inputs.sources.iter().map(|&s| x_start[s]).collect();
-            let slope: Vec<f64> = inputs
-                .sources
-                .iter()
-                .map(|&s| (x_end[s] - x_start[s]) / h)
-                .collect();
-            unit.set_reals(&inputs.vrs, &start)?;
-            unit.set_real_input_derivatives(&inputs.vrs, &slope)
-        } else {
-            let end: Vec<f64> = inputs.sources.iter().map(|&s| x_end[s]).collect();
-            unit.set_reals(&inputs.vrs, &end)
+        let gather = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
+            inputs.sources.iter().map(|&s| f(s)).collect()
+        };
+        match (coupled, inputs.interpolate) {
+            (true, true) => {
+                unit.set_reals(&inputs.vrs, &gather(&|s| x_start[s]))?;
+                let slope = gather(&|s| (x_end[s] - x_start[s]) / h);
+                unit.set_real_input_derivatives(&inputs.vrs, &slope)
+            }
+            (true, false) => {
+                unit.set_reals(&inputs.vrs, &gather(&|s| 0.5 * (x_start[s] + x_end[s])))
+            }
+            (false, _) => unit.set_reals(&inputs.vrs, &gather(&|s| x_end[s])),
         }
     }
 

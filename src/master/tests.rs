@@ -310,9 +310,10 @@ fn loose_coupling_shows_first_order_lag() {
     }
 }
 
+/// A unit that cannot interpolate holds the step's mean of its input: still second order.
 #[test]
-fn strong_coupling_with_held_inputs_is_first_order() {
-    let errors: Vec<f64> = [0.01, 0.005, 0.0025]
+fn strong_coupling_with_held_inputs_is_second_order() {
+    let errors: Vec<f64> = [0.04, 0.02, 0.01]
         .iter()
         .map(|&h| run::<false>(options(h, Coupling::Strong, Acceleration::IqnIls), KC_TEST).0)
         .collect();
@@ -322,7 +323,7 @@ fn strong_coupling_with_held_inputs_is_first_order() {
         sci(&errors)
     );
     for p in orders {
-        assert!((p - 1.0).abs() < 0.15, "order {p}");
+        assert!((p - 2.0).abs() < 0.15, "order {p}");
     }
 }
 
