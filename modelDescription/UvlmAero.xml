@@ -57,6 +57,9 @@
     <ScalarVariable name="elastic_axis_x_m" valueReference="11" description="chordwise position of the elastic axis for the rigid basis (m, body frame, from the root leading edge); a mode set carries its own" causality="parameter" variability="fixed">
       <Real start="0.25" unit="m"/>
     </ScalarVariable>
+    <ScalarVariable name="max_matrix_memory_GiB" valueReference="12" description="largest influence matrix (8 bytes per ring pair) accepted, in GiB: a larger lattice is refused before anything is allocated" causality="parameter" variability="fixed">
+      <Real start="2"/>
+    </ScalarVariable>
     <ScalarVariable name="chordwise_panels" valueReference="0" description="number of vortex-ring panels along the chord (1..400)" causality="parameter" variability="fixed">
       <Integer start="4"/>
     </ScalarVariable>
@@ -83,6 +86,9 @@
     </ScalarVariable>
     <ScalarVariable name="start" valueReference="5" description="start: &quot;impulsive&quot; (wing at rest, no wake, loads 0 at the start time) or &quot;steady&quot; (converged steady solution at the initial q)" causality="parameter" variability="fixed">
       <String start="impulsive"/>
+    </ScalarVariable>
+    <ScalarVariable name="qdot_source" valueReference="6" description="where the rates come from: &quot;input&quot; (the qdot[i] inputs) or &quot;difference&quot; (for structures that do not output rates: the qdot[i] inputs are ignored and the rate is the second-order backward difference of the end-of-step q, first order on the first step)" causality="parameter" variability="fixed">
+      <String start="input"/>
     </ScalarVariable>
     <ScalarVariable name="n_coordinates" valueReference="3" description="number of generalized coordinates of the shape basis (2 for the rigid pair, else the mode count; at most 8)" causality="calculatedParameter" variability="fixed">
       <Integer/>
@@ -261,8 +267,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
       <Unknown index="41"/>
       <Unknown index="42"/>
       <Unknown index="43"/>
@@ -292,11 +296,11 @@
       <Unknown index="67"/>
       <Unknown index="68"/>
       <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="22"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
+      <Unknown index="24"/>
       <Unknown index="41"/>
       <Unknown index="42"/>
       <Unknown index="43"/>
@@ -336,6 +340,8 @@
       <Unknown index="77"/>
       <Unknown index="78"/>
       <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

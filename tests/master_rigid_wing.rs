@@ -176,3 +176,54 @@ fn the_coupled_result_converges_with_the_step_and_loose_coupling_lags() {
     );
     assert!(lag_orders.windows(2).all(|w| w[1] < w[0]), "{lag_orders:?}");
 }
+
+const QDOT_CONNECTIONS: &str = r#"
+      <ssd:Connection startElement="structure" startConnector="qdot[1]" endElement="aero" endConnector="qdot[1]"/>
+      <ssd:Connection startElement="structure" startConnector="qdot[2]" endElement="aero" endConnector="qdot[2]"/>"#;
+
+/// The aero FMU's rates left unconnected keep their start value 0: the run warns listing them;
+/// with `qdot_source = "difference"` UvlmAero derives them from q and recovers the result.
+#[test]
+fn unconnected_rates_are_a_warning_and_the_difference_of_q_replaces_them() {
+    let stop = 0.6;
+    let run = |replacements: &[(&str, &str)], tag: &str| {
+        let (dir, ssd) = example_system(EXAMPLE, replacements);
+        let (header, cols, report) = simulate_columns(
+            &ssd,
+            &dir.path().join(tag),
+            options(0.01, stop, Coupling::Strong, Acceleration::IqnIls),
+        );
+        ((header, cols), report.summary.warnings)
+    };
+    let (reference, warnings) = run(&[], "reference");
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let (unconnected, warnings) = run(&[(QDOT_CONNECTIONS, "")], "unconnected");
+    assert_eq!(
+        warnings,
+        ["2 input(s) connected nowhere keep their start values for the whole run: aero.qdot[1] = 0, aero.qdot[2] = 0"]
+    );
+    let difference = r#"<ssv:Parameter name="qdot_source"><ssv:String value="difference"/></ssv:Parameter>
+                  <ssv:Parameter name="wake">"#;
+    let (derived, _) = run(
+        &[
+            (QDOT_CONNECTIONS, ""),
+            (r#"<ssv:Parameter name="wake">"#, difference),
+        ],
+        "derived",
+    );
+    let alpha = &reference.1[reference
+        .0
+        .iter()
+        .position(|h| h == "structure.q[2]")
+        .unwrap()];
+    let peak = alpha.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    let (lost, recovered) = (
+        alpha_difference(&unconnected, &reference) / peak,
+        alpha_difference(&derived, &reference) / peak,
+    );
+    eprintln!(
+        "alpha to {stop} s, relative to its peak {peak:.3e} rad: rates unconnected {lost:.3e}, derived from q {recovered:.3e}"
+    );
+    assert!(lost > 0.1, "{lost}");
+    assert!(recovered < 0.02, "{recovered}");
+}

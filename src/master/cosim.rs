@@ -31,6 +31,7 @@
 //! outputs of the units initialized before it (so list the structure, whose outputs are its
 //! initial state, before the aerodynamics).
 
+use crate::fmi::import::VariableKind;
 use crate::fmi::model::ValueReference;
 use crate::master::accel::{Acceleration, Accelerator};
 use crate::master::system::{System, SystemError, VariableRef};
@@ -302,16 +303,34 @@ impl Master {
 
         let mut coupling = options.coupling;
         let mut warnings = Vec::new();
+        let unconnected = system.unconnected_inputs();
+        if !unconnected.is_empty() {
+            let list: Vec<String> = unconnected
+                .iter()
+                .map(|r| match system.variable(*r).kind {
+                    VariableKind::Real { start: Some(s), .. } => {
+                        format!("{} = {s}", system.label(*r))
+                    }
+                    _ => system.label(*r),
+                })
+                .collect();
+            warnings.push(format!(
+                "{} input(s) connected nowhere keep their start values for the whole run: {}",
+                list.len(),
+                list.join(", ")
+            ));
+        }
         if coupling == Coupling::Strong {
             if let Some(u) = system.units.iter().find(|u| !u.can_roll_back()) {
-                let w = format!(
+                warnings.push(format!(
                     "component \"{}\" cannot roll back (canGetAndSetFMUstate is false): falling back to loose Gauss-Seidel coupling",
                     u.name()
-                );
-                eprintln!("uvlm-fmu: warning: {w}");
-                warnings.push(w);
+                ));
                 coupling = Coupling::GaussSeidel;
             }
+        }
+        for w in &warnings {
+            eprintln!("uvlm-fmu: warning: {w}");
         }
         let n = sources.len();
         Ok(Master {

@@ -231,25 +231,56 @@ impl System {
 
     /// Every input must be connected, given a value, or have a start value.
     pub fn check_inputs(&self) -> Result<(), SystemError> {
-        for (u, unit) in self.units.iter().enumerate() {
-            for (i, v) in unit.variables().iter().enumerate() {
-                let r = VariableRef {
+        match self
+            .unset_inputs()
+            .find(|r| !self.variable(*r).kind.has_start())
+        {
+            Some(r) => Err(SystemError::Invalid(format!(
+                "input {} is not connected and has no start value",
+                self.label(r)
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// The inputs that are neither connected nor given a value, and so keep their start values
+    /// for the whole run, leaving out array slots (`name[i]`) of a unit beyond the highest slot
+    /// index connected on that unit: those are taken as unused (UvlmAero has 8 coordinate slots
+    /// of which a rigid wing uses 2).
+    pub fn unconnected_inputs(&self) -> Vec<VariableRef> {
+        let slot = |r: VariableRef| -> Option<usize> {
+            let name = &self.variable(r).name;
+            let open = name.rfind('[')?;
+            name.strip_suffix(']')?[open + 1..].parse().ok()
+        };
+        let used = |unit: usize| {
+            self.connections
+                .iter()
+                .filter(|c| c.to.unit == unit)
+                .filter_map(|c| slot(c.to))
+                .max()
+                .unwrap_or(0)
+        };
+        self.unset_inputs()
+            .filter(|r| slot(*r).is_none_or(|i| i <= used(r.unit)))
+            .collect()
+    }
+
+    fn unset_inputs(&self) -> impl Iterator<Item = VariableRef> + '_ {
+        self.units.iter().enumerate().flat_map(move |(u, unit)| {
+            unit.variables()
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.causality == Causality::Input)
+                .map(move |(i, _)| VariableRef {
                     unit: u,
                     variable: i,
-                };
-                if v.causality == Causality::Input
-                    && !v.kind.has_start()
-                    && !self.connections.iter().any(|c| c.to == r)
-                    && !self.parameters.iter().any(|(p, _)| *p == r)
-                {
-                    return Err(SystemError::Invalid(format!(
-                        "input {} is not connected and has no start value",
-                        self.label(r)
-                    )));
-                }
-            }
-        }
-        Ok(())
+                })
+                .filter(|r| {
+                    !self.connections.iter().any(|c| c.to == *r)
+                        && !self.parameters.iter().any(|(p, _)| p == r)
+                })
+        })
     }
 
     /// Set the recorded parameter values on the units (in initialization mode).

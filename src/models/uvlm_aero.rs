@@ -58,7 +58,7 @@ const Y_STATION_VR: ValueReference = 700;
 const N_COORDINATES_VR: ValueReference = 3;
 
 /// Real parameters in value-reference order: (name, unit, start, description).
-const REAL_PARAMETERS: [(&str, Option<&str>, f64, &str); 12] = [
+const REAL_PARAMETERS: [(&str, Option<&str>, f64, &str); 13] = [
     ("semispan_m", Some("m"), 4.0, "projected semispan from the root (symmetry plane) to the tip (m)"),
     ("root_chord_m", Some("m"), 1.0, "root chord (m)"),
     ("tip_chord_m", Some("m"), 1.0, "tip chord (m)"),
@@ -71,6 +71,7 @@ const REAL_PARAMETERS: [(&str, Option<&str>, f64, &str); 12] = [
     ("alpha0_deg", None, 5.0, "static angle of attack phi of the wing (degrees, nose up); q[2] adds to it in the rigid basis"),
     ("core_radius_m", Some("m"), 1e-3, "vortex core radius regularizing the Biot-Savart kernel (m, > 0)"),
     ("elastic_axis_x_m", Some("m"), 0.25, "chordwise position of the elastic axis for the rigid basis (m, body frame, from the root leading edge); a mode set carries its own"),
+    ("max_matrix_memory_GiB", None, 2.0, "largest influence matrix (8 bytes per ring pair) accepted, in GiB: a larger lattice is refused before anything is allocated"),
 ];
 
 /// Integer parameters in value-reference order: (name, start, description).
@@ -93,21 +94,22 @@ const INTEGER_PARAMETERS: [(&str, i32, &str); 3] = [
 ];
 
 /// String parameters in value-reference order: (name, start, allowed words or empty, description).
-const STRING_PARAMETERS: [(&str, &str, &[&str], &str); 6] = [
+const STRING_PARAMETERS: [(&str, &str, &[&str], &str); 7] = [
     ("naca4", "0000", &[], "NACA 4-digit designation whose mean line gives the camber (\"0000\" is a flat plate)"),
     ("chordwise_spacing", "uniform", &["uniform", "cosine"], "chordwise panel spacing: \"uniform\" or \"cosine\""),
     ("spanwise_spacing", "uniform", &["uniform", "cosine"], "spanwise panel spacing: \"uniform\" or \"cosine\" (clustered toward the tip)"),
     ("wake", "free", &["free", "prescribed"], "wake model: \"free\" (every node moves with the local velocity) or \"prescribed\" (convected with the free stream)"),
     ("modeset_file", "", &[], "mode-set file (JSON, from `uvlm-fmu modes`); empty means the rigid plunge-pitch pair. A relative path is looked up in the FMU's resources folder, then the working directory"),
     ("start", "impulsive", &["impulsive", "steady"], "start: \"impulsive\" (wing at rest, no wake, loads 0 at the start time) or \"steady\" (converged steady solution at the initial q)"),
+    ("qdot_source", "input", &["input", "difference"], "where the rates come from: \"input\" (the qdot[i] inputs) or \"difference\" (for structures that do not output rates: the qdot[i] inputs are ignored and the rate is the second-order backward difference of the end-of-step q, first order on the first step)"),
 ];
 
 /// The UvlmAero co-simulation model. A clone is a complete FMU state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UvlmAero {
-    reals: [f64; 12],
+    reals: [f64; 13],
     integers: [i32; 3],
-    strings: [String; 6],
+    strings: [String; 7],
     resources: Option<PathBuf>,
     /// Inputs q[i], qdot[i] (value at the communication point).
     q: [f64; MAX_COORDINATES],
@@ -115,8 +117,29 @@ pub struct UvlmAero {
     /// First and second time derivatives of q[i] and qdot[i] for the next step.
     q_derivatives: [[f64; 2]; MAX_COORDINATES],
     qdot_derivatives: [[f64; 2]; MAX_COORDINATES],
+    /// The wing's motion q at the current time, and at the time before with that step's size
+    /// (s): the history of `qdot_source = "difference"`.
+    motion: [f64; MAX_COORDINATES],
+    earlier_motion: Option<([f64; MAX_COORDINATES], f64)>,
     /// The solver, present after initialization.
     solver: Option<UnsteadySolver>,
+}
+
+/// Bytes in a GiB.
+const GIB: f64 = (1u64 << 30) as f64;
+
+/// Rate at the end of a step of `h` (s) from `previous` to `end`: the backward difference of
+/// second order over unequal steps when the motion `earlier` (one step of `h_earlier` s before
+/// `previous`) is known, else of first order.
+fn backward_difference(end: f64, previous: f64, earlier: Option<(f64, f64)>, h: f64) -> f64 {
+    let last = (end - previous) / h;
+    match earlier {
+        Some((q, h1)) => {
+            let before = (previous - q) / h1;
+            last * (2.0 * h + h1) / (h + h1) - before * h / (h + h1)
+        }
+        None => last,
+    }
 }
 
 fn slot_name(prefix: &str, i: usize) -> String {
@@ -163,6 +186,22 @@ impl UvlmAero {
                 )));
             }
         }
+        for (i, (name, ..)) in REAL_PARAMETERS.iter().enumerate() {
+            if !self.reals[i].is_finite() {
+                return Err(ModelError::new(format!(
+                    "parameter {name} = {} must be finite",
+                    self.reals[i]
+                )));
+            }
+        }
+        let (u, rho) = (self.real_parameter("U"), self.real_parameter("rho"));
+        let dynamic_pressure = 0.5 * rho * u * u;
+        // Loads scale with rho U^2 times areas and lengths: keep a wide margin below overflow.
+        if dynamic_pressure >= 1e200 {
+            return Err(ModelError::new(format!(
+                "parameters U = {u} m/s and rho = {rho} kg/m3 give a dynamic pressure of {dynamic_pressure:e} Pa, beyond what the loads can represent"
+            )));
+        }
         for name in ["sweep_deg", "dihedral_deg", "alpha0_deg"] {
             let v = self.real_parameter(name);
             if v.abs() >= 90.0 {
@@ -188,6 +227,27 @@ impl UvlmAero {
                     "parameter {name} = {v} must be {range}"
                 )));
             }
+        }
+        self.check_memory()
+    }
+
+    /// Refuse, before allocating, an influence matrix beyond `max_matrix_memory_GiB`.
+    fn check_memory(&self) -> Result<(), ModelError> {
+        let limit = self.real_parameter("max_matrix_memory_GiB");
+        if limit <= 0.0 {
+            return Err(ModelError::new(format!(
+                "parameter max_matrix_memory_GiB = {limit} must be positive"
+            )));
+        }
+        let rings = f64::from(self.integers[0]) * f64::from(self.integers[1]);
+        let need = 8.0 * rings * rings;
+        if need > limit * GIB {
+            return Err(ModelError::new(format!(
+                "a lattice of chordwise_panels = {} by spanwise_panels = {} ({rings} rings) needs an influence matrix of {:.2} GiB, more than max_matrix_memory_GiB = {limit}; use fewer panels or raise the limit",
+                self.integers[0],
+                self.integers[1],
+                need / GIB
+            )));
         }
         Ok(())
     }
@@ -310,6 +370,39 @@ impl UvlmAero {
         vr.checked_sub(base)
             .map(|i| i as usize)
             .filter(|&i| i < MAX_COORDINATES)
+    }
+
+    /// Every output must be finite: a load that overflowed is an error naming it, not a NaN
+    /// handed to the master.
+    fn check_outputs(&self) -> Result<(), String> {
+        let Some(solver) = &self.solver else {
+            return Ok(());
+        };
+        let l = solver.loads();
+        let named = [("CL", l.cl), ("CDi", l.cdi), ("CM", l.cm)];
+        let bad = named
+            .iter()
+            .map(|(n, v)| (n.to_string(), *v))
+            .chain(
+                l.generalized_forces
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| (slot_name("Q", i), *v)),
+            )
+            .chain(
+                l.strip_cn
+                    .iter()
+                    .chain(&l.strip_cm)
+                    .map(|v| ("sectional cn or cm".to_string(), *v)),
+            )
+            .find(|(_, v)| !v.is_finite());
+        match bad {
+            Some((name, v)) => Err(format!(
+                "output {name} = {v} is not finite at t = {} s: the loads overflowed (check U, rho and the motion)",
+                solver.time()
+            )),
+            None => Ok(()),
+        }
     }
 
     /// Unused coordinate slots must hold zero: a motion the basis cannot represent is an error.
@@ -498,6 +591,8 @@ impl Model for UvlmAero {
             qdot: [0.0; MAX_COORDINATES],
             q_derivatives: [[0.0; 2]; MAX_COORDINATES],
             qdot_derivatives: [[0.0; 2]; MAX_COORDINATES],
+            motion: [0.0; MAX_COORDINATES],
+            earlier_motion: None,
             solver: None,
         })
     }
@@ -622,8 +717,10 @@ impl Model for UvlmAero {
                 ModelError::new(format!("start = 'steady': the steady solution failed: {e}"))
             })?;
         }
+        self.motion = self.q;
+        self.earlier_motion = None;
         self.solver = Some(solver);
-        Ok(())
+        self.check_outputs().map_err(ModelError::new)
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), StepError> {
@@ -632,9 +729,18 @@ impl Model for UvlmAero {
         let q: Vec<f64> = (0..n)
             .map(|i| Self::extrapolate(self.q[i], self.q_derivatives[i], h))
             .collect();
-        let qdot: Vec<f64> = (0..n)
-            .map(|i| Self::extrapolate(self.qdot[i], self.qdot_derivatives[i], h))
-            .collect();
+        let qdot: Vec<f64> = if self.string_parameter("qdot_source") == "difference" {
+            (0..n)
+                .map(|i| {
+                    let earlier = self.earlier_motion.map(|(e, h1)| (e[i], h1));
+                    backward_difference(q[i], self.motion[i], earlier, h)
+                })
+                .collect()
+        } else {
+            (0..n)
+                .map(|i| Self::extrapolate(self.qdot[i], self.qdot_derivatives[i], h))
+                .collect()
+        };
         if let Some(i) = q.iter().chain(&qdot).position(|x| !x.is_finite()) {
             return Err(StepError::Error(format!(
                 "the extrapolated end-of-step motion is not finite (entry {i})"
@@ -644,7 +750,10 @@ impl Model for UvlmAero {
             .solver
             .as_mut()
             .ok_or_else(|| StepError::Error("the model is not initialized".into()))?;
-        solver.advance(h, &q, &qdot).map_err(vlm_step_error)
+        solver.advance(h, &q, &qdot).map_err(vlm_step_error)?;
+        self.earlier_motion = Some((self.motion, h));
+        self.motion[..n].copy_from_slice(&q);
+        self.check_outputs().map_err(StepError::Error)
     }
 }
 
@@ -847,6 +956,92 @@ mod tests {
             (cl - cl_start).abs() < 1e-3 * cl_start,
             "CL drifted from {cl_start} to {cl}"
         );
+    }
+
+    #[test]
+    fn the_backward_difference_is_exact_for_a_quadratic_over_unequal_steps() {
+        let q = |t: f64| 0.3 - 2.0 * t + 5.0 * t * t;
+        let (t0, t1, t2) = (0.0, 0.02, 0.05);
+        let rate = backward_difference(q(t2), q(t1), Some((q(t0), t1 - t0)), t2 - t1);
+        assert!((rate - (-2.0 + 10.0 * t2)).abs() < 1e-12, "{rate}");
+    }
+
+    /// Pitch alpha(t) = A sin(w t): with `qdot_source = "difference"` the rate inputs (here
+    /// garbage) are ignored and the lift follows the run given the exact rates, to second order
+    /// (at the end; the first step's difference is of first order).
+    #[test]
+    fn rates_from_the_difference_of_q_match_the_exact_rates() {
+        let (a, w) = (0.02, 8.0);
+        let run = |h: f64, difference: bool| -> f64 {
+            let mut model = initialized(|m| {
+                if difference {
+                    m.set_string(6, "difference").unwrap();
+                }
+            })
+            .unwrap();
+            let mut last = 0.0;
+            let mut exact = model.clone();
+            exact.set_string(6, "input").unwrap();
+            let steps = (0.4 / h).round() as usize;
+            for n in 0..steps {
+                let t = (n + 1) as f64 * h;
+                let rate = a * w * (w * t).cos();
+                let ignored = if difference { 1e3 } else { rate };
+                for (m, rate) in [(&mut model, ignored), (&mut exact, rate)] {
+                    m.set_real(Q_VR + 1, a * (w * t).sin()).unwrap();
+                    m.set_real(QDOT_VR + 1, rate).unwrap();
+                    m.do_step(n as f64 * h, h).unwrap();
+                }
+                let (x, y) = (
+                    model.get_real(CL_VR).unwrap(),
+                    exact.get_real(CL_VR).unwrap(),
+                );
+                last = (x - y).abs();
+            }
+            last
+        };
+        assert_eq!(run(0.02, false), 0.0, "identical models agree");
+        let (coarse, fine) = (run(0.02, true), run(0.01, true));
+        eprintln!(
+            "|CL difference - CL exact rate| at 0.4 s: {coarse:.3e} (h = 0.02), {fine:.3e} (h = 0.01)"
+        );
+        assert!(coarse < 1e-3, "{coarse}");
+        assert!(fine < coarse / 3.0, "{fine} vs {coarse}");
+    }
+
+    #[test]
+    fn a_lattice_beyond_the_memory_limit_is_refused_before_allocating() {
+        let e = initialized(|m| {
+            m.set_integer(0, 400).unwrap();
+            m.set_integer(1, 400).unwrap();
+        })
+        .unwrap_err()
+        .0;
+        assert!(
+            e.contains("(160000 rings) needs an influence matrix of 190.73 GiB, more than max_matrix_memory_GiB = 2"),
+            "{e}"
+        );
+        let mut model = UvlmAero::instantiate(None).unwrap();
+        model.set_integer(0, 200).unwrap();
+        model.set_integer(1, 200).unwrap();
+        assert!(model.check_parameters().is_err());
+        model.set_real(12, 16.0).unwrap();
+        model.check_parameters().unwrap();
+    }
+
+    #[test]
+    fn a_speed_that_overflows_the_loads_is_an_error_not_nan() {
+        let e = initialized(|m| m.set_real(7, 1e308).unwrap())
+            .unwrap_err()
+            .0;
+        assert!(
+            e.contains("U = 100000000") && e.contains("dynamic pressure of inf Pa"),
+            "{e}"
+        );
+        let e = initialized(|m| m.set_real(7, f64::INFINITY).unwrap())
+            .unwrap_err()
+            .0;
+        assert!(e.contains("parameter U = inf must be finite"), "{e}");
     }
 
     #[test]

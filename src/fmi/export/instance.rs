@@ -251,11 +251,19 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2GetReal`.
+    /// `fmi2GetReal`; a non-finite value is never handed out: it is an error naming the variable.
     pub fn get_reals(&self, vrs: &[ValueReference], values: &mut [f64]) -> CallResult {
         for (&vr, value) in vrs.iter().zip(values) {
-            self.variable(Kind::Real, vr)?;
-            *value = self.model.get_real(vr)?;
+            let variable = self.variable(Kind::Real, vr)?;
+            let v = self.model.get_real(vr)?;
+            if !v.is_finite() {
+                return Err(format!(
+                    "variable '{}' (value reference {vr}) is {v}: the model produced a non-finite value",
+                    variable.name
+                )
+                .into());
+            }
+            *value = v;
         }
         Ok(())
     }
