@@ -227,3 +227,52 @@ fn unconnected_rates_are_a_warning_and_the_difference_of_q_replaces_them() {
     assert!(lost > 0.1, "{lost}");
     assert!(recovered < 0.02, "{recovered}");
 }
+
+/// Listing the aerodynamics before the structure gives the same run: the initialization
+/// re-initializes the aerodynamics once the structure's initial motion is known.
+#[test]
+fn the_order_of_the_components_does_not_change_the_answer() {
+    let (dir, ssd) = example_system(EXAMPLE, &[]);
+    let text = std::fs::read_to_string(&ssd).unwrap();
+    let structure = text.find(r#"<ssd:Component name="structure""#).unwrap();
+    let aero = text.find(r#"<ssd:Component name="aero""#).unwrap();
+    let end = text.find("</ssd:Elements>").unwrap();
+    let reordered = [
+        &text[..structure],
+        &text[aero..end],
+        &text[structure..aero],
+        &text[end..],
+    ]
+    .concat();
+    let aero_first = ssd.with_file_name("aero_first.ssd");
+    std::fs::write(&aero_first, reordered).unwrap();
+    let o = options(0.01, 1.0, Coupling::Strong, Acceleration::IqnIls);
+    let (h1, listed, r1) = simulate_columns(&ssd, &dir.path().join("listed"), o.clone());
+    let (h2, swapped, r2) = simulate_columns(&aero_first, &dir.path().join("swapped"), o);
+    assert_eq!(h1, h2);
+    // Each column's largest difference relative to its peak: the converged coupled solutions
+    // differ only within the iteration tolerance (1e-10 of the scale of each interface value).
+    let worst = listed
+        .iter()
+        .zip(&swapped)
+        .map(|(a, b)| {
+            let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            max_difference(std::slice::from_ref(a), std::slice::from_ref(b))
+                / peak.max(f64::MIN_POSITIVE)
+        })
+        .fold(0.0, f64::max);
+    let q2 = h1.iter().position(|h| h == "aero.Q[2]").unwrap();
+    eprintln!(
+        "structure first vs aero first, {} columns to 1 s: max difference relative to each column's peak {worst:e}; initial aero.Q[2] {} and {} N m",
+        h1.len(),
+        listed[q2][0],
+        swapped[q2][0]
+    );
+    assert!(
+        listed[q2][0].abs() > 0.1,
+        "the initial loads see alpha_start"
+    );
+    assert_eq!(listed[q2][0], swapped[q2][0]);
+    assert!(worst <= 1e-9, "{worst}");
+    assert!(r1.summary.warnings.is_empty() && r2.summary.warnings.is_empty());
+}

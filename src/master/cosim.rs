@@ -27,9 +27,9 @@
 //! seeing the outputs at t + h of the units before it. Strong coupling falls back to
 //! Gauss-Seidel, with a warning, when a unit cannot roll back.
 //!
-//! Initialization runs in the order of the units: each unit gets its connected inputs from the
-//! outputs of the units initialized before it (so list the structure, whose outputs are its
-//! initial state, before the aerodynamics).
+//! Initialization does not depend on the order of the units: each unit gets its connected inputs
+//! from the outputs of the units initialized before it, and a unit whose inputs then change is
+//! rolled back and initialized again until nothing changes.
 
 use crate::fmi::import::VariableKind;
 use crate::fmi::model::ValueReference;
@@ -188,6 +188,16 @@ struct UnitInputs {
     vrs: Vec<ValueReference>,
     sources: Vec<usize>,
     interpolate: bool,
+}
+
+/// Whether a unit initialized with the connected inputs `before` would see the same `now`
+/// (equal to a relative 1e-13, so that a converging initialization ends).
+fn same_inputs(before: &[Option<f64>], now: &[Option<f64>]) -> bool {
+    before.iter().zip(now).all(|(a, b)| match (a, b) {
+        (Some(a), Some(b)) => (a - b).abs() <= 1e-13 * a.abs().max(b.abs()),
+        (None, None) => true,
+        _ => false,
+    })
 }
 
 /// The interface outputs of one unit: value references and their interface indices.
@@ -384,10 +394,11 @@ impl Master {
         summary: &mut RunSummary,
     ) -> Result<(), MasterError> {
         summary.coupling = self.coupling;
-        summary.warnings = self.warnings.clone();
         let o = self.options.clone();
         observer.begin(&self.recorded_labels())?;
-        self.initialize()?;
+        let initialized = self.initialize();
+        summary.warnings = self.warnings.clone();
+        initialized?;
         let mut values = vec![0.0; self.recorded.len()];
         self.read_recorded(&mut values, o.start_time)?;
         observer.sample(o.start_time, &values, None)?;
@@ -414,39 +425,81 @@ impl Master {
         move |source| MasterError::Unit { time, source }
     }
 
+    /// Initialize the units so that the result does not depend on their order: each unit is
+    /// initialized with the connected outputs available so far, in passes over the units; a unit
+    /// whose connected inputs changed since it was initialized is rolled back to its state
+    /// before initialization and initialized again, until a pass changes nothing. A structure
+    /// listed after the aerodynamics thus still gives them its initial motion.
     fn initialize(&mut self) -> Result<(), MasterError> {
-        let o = &self.options;
-        let err = Self::unit_error(o.start_time);
-        for unit in self.system.units.iter_mut() {
-            unit.enter_initialization(o.start_time, Some(o.stop_time))
-                .map_err(&err)?;
-        }
-        self.system.apply_parameters()?;
-        let n = self.scale.len();
-        let mut x = vec![0.0; n];
-        // Units initialized in order, each fed by those before it; an output that is never read
-        // before its unit initializes keeps its placeholder 0 only as an unused value.
-        let mut available = vec![false; n];
+        let (start, stop) = (self.options.start_time, self.options.stop_time);
+        let err = Self::unit_error(start);
+        let rollback = self.system.units.iter().all(|u| u.can_roll_back());
         for u in 0..self.system.units.len() {
-            let inputs = &self.inputs[u];
-            let (vrs, vals): (Vec<_>, Vec<_>) = inputs
-                .vrs
-                .iter()
-                .zip(&inputs.sources)
-                .filter(|(_, s)| available[**s])
-                .map(|(vr, s)| (*vr, x[*s]))
-                .unzip();
             let unit = &mut self.system.units[u];
-            unit.set_reals(&vrs, &vals).map_err(&err)?;
-            unit.exit_initialization().map_err(&err)?;
-            let outputs = &self.outputs[u];
-            let mut out = vec![0.0; outputs.vrs.len()];
-            unit.get_reals(&outputs.vrs, &mut out).map_err(&err)?;
-            for (i, v) in outputs.indices.iter().zip(out) {
-                x[*i] = v;
-                available[*i] = true;
+            if rollback {
+                unit.save_state().map_err(&err)?;
+            }
+            unit.enter_initialization(start, Some(stop)).map_err(&err)?;
+            self.system.apply_parameters(u)?;
+        }
+        let n = self.scale.len();
+        let mut x: Vec<Option<f64>> = vec![None; n];
+        // The connected inputs each unit was initialized with (None: its start value).
+        let mut initialized_with: Vec<Option<Vec<Option<f64>>>> =
+            vec![None; self.system.units.len()];
+        let passes = if rollback {
+            2 * self.system.units.len() + 1
+        } else {
+            1
+        };
+        let mut settled = false;
+        for _ in 0..passes {
+            settled = true;
+            for (u, fed) in initialized_with.iter_mut().enumerate() {
+                let given: Vec<Option<f64>> =
+                    self.inputs[u].sources.iter().map(|&s| x[s]).collect();
+                if let Some(before) = fed.as_ref() {
+                    if same_inputs(before, &given) {
+                        continue;
+                    }
+                    let unit = &mut self.system.units[u];
+                    unit.restore_state().map_err(&err)?;
+                    unit.enter_initialization(start, Some(stop)).map_err(&err)?;
+                    self.system.apply_parameters(u)?;
+                }
+                settled = false;
+                let (vrs, vals): (Vec<_>, Vec<_>) = self.inputs[u]
+                    .vrs
+                    .iter()
+                    .zip(&given)
+                    .filter_map(|(vr, v)| v.map(|v| (*vr, v)))
+                    .unzip();
+                let unit = &mut self.system.units[u];
+                unit.set_reals(&vrs, &vals).map_err(&err)?;
+                unit.exit_initialization().map_err(&err)?;
+                let outputs = &self.outputs[u];
+                let mut out = vec![0.0; outputs.vrs.len()];
+                unit.get_reals(&outputs.vrs, &mut out).map_err(&err)?;
+                for (i, v) in outputs.indices.iter().zip(out) {
+                    x[*i] = Some(v);
+                }
+                *fed = Some(given);
+            }
+            if settled {
+                break;
             }
         }
+        if !settled {
+            let w = if rollback {
+                format!("the initialization did not settle in {passes} passes over the components: the initial values depend on the order of the components")
+            } else {
+                "a component cannot roll back, so the components are initialized once in their listed order, each with the outputs of those before it".to_string()
+            };
+            eprintln!("uvlm-fmu: warning: {w}");
+            self.warnings.push(w);
+        }
+        // Every output is read when its unit initializes.
+        let x: Vec<f64> = x.into_iter().map(|v| v.unwrap_or(0.0)).collect();
         for (s, v) in self.scale.iter_mut().zip(&x) {
             *s = v.abs();
         }

@@ -283,9 +283,9 @@ impl System {
         })
     }
 
-    /// Set the recorded parameter values on the units (in initialization mode).
-    pub fn apply_parameters(&mut self) -> Result<(), SystemError> {
-        for (r, value) in &self.parameters {
+    /// Set the recorded parameter values on unit `unit` (in initialization mode).
+    pub fn apply_parameters(&mut self, unit: usize) -> Result<(), SystemError> {
+        for (r, value) in self.parameters.iter().filter(|(r, _)| r.unit == unit) {
             let vr = self.units[r.unit].variables()[r.variable].value_reference;
             let unit = &mut self.units[r.unit];
             match value {
