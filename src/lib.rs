@@ -13,11 +13,13 @@
 //! - [`master`]: the predictor-corrector co-simulation master and SSP system files.
 //! - [`analysis`]: static aeroelastic solution, flutter boundary, output (plots, CSV, VTK).
 //! - [`benchmark`]: speed measurements behind `uvlm-fmu bench` (kernel rate, peer cases).
+//! - [`error_line`]: one readable line for an error and its causes, each said once.
 //!
 //! Units are SI; axes x downstream, y spanwise (root at y = 0), z up; angles in radians.
 
 pub mod analysis;
 pub mod benchmark;
+pub mod error_line;
 pub mod fmi;
 pub mod master;
 pub mod models;

@@ -46,8 +46,11 @@ fn main() {
         Some(Command::Flutter(a)) => cli::flutter::run(&a),
     };
     if let Err(e) = result {
-        // One readable line: the chain of causes joined, no backtrace.
-        eprintln!("uvlm-fmu: error: {e:#}");
+        // One readable line: the chain of causes, each said once, no backtrace.
+        eprintln!(
+            "uvlm-fmu: error: {}",
+            uvlm_fmu::error_line::error_line(e.as_ref())
+        );
         std::process::exit(1);
     }
 }

@@ -276,3 +276,39 @@ fn the_order_of_the_components_does_not_change_the_answer() {
     assert!(worst <= 1e-9, "{worst}");
     assert!(r1.summary.warnings.is_empty() && r2.summary.warnings.is_empty());
 }
+
+/// `aero.CL`, declared as a connector but connected nowhere, is recorded without `--record`;
+/// a failing FMU call names the instance and the function once.
+#[test]
+fn declared_outputs_are_recorded_and_errors_say_each_thing_once() {
+    let (dir, ssd) = example_system(EXAMPLE, &[]);
+    let o = SimulateOptions {
+        record: Vec::new(),
+        ..options(0.01, 0.03, Coupling::Strong, Acceleration::IqnIls)
+    };
+    let (header, cols, _) = simulate_columns(&ssd, &dir.path().join("run"), o.clone());
+    let cl = header.iter().position(|h| h == "aero.CL").expect("aero.CL");
+    assert!(cols[cl].iter().all(|c| c.abs() > 0.0), "{:?}", cols[cl]);
+
+    let (dir, ssd) = example_system(
+        EXAMPLE,
+        &[(
+            r#"name="U"><ssv:Real value="25"/>"#,
+            r#"name="U"><ssv:Real value="-3"/>"#,
+        )],
+    );
+    let o = SimulateOptions {
+        out_dir: dir.path().join("bad"),
+        ..o
+    };
+    let e = uvlm_fmu::master::session::simulate(&ssd, &o, &mut |_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("aero: fmi2ExitInitializationMode returned fmi2Error: parameter U = -3 must be positive"),
+        "{e}"
+    );
+    for word in ["aero:", "fmi2ExitInitializationMode", "U = -3"] {
+        assert_eq!(e.matches(word).count(), 1, "{word} in {e}");
+    }
+}

@@ -272,6 +272,11 @@ fn inconsistent_systems_are_errors_before_the_run() {
         e.contains("connection a.y -> b.u: component \"a\" has no variable \"y\""),
         "{e}"
     );
+    assert_eq!(
+        e.matches("connection a.y -> b.u").count(),
+        1,
+        "said once: {e}"
+    );
 
     let e = simulate_error(
         "",

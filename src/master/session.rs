@@ -186,7 +186,7 @@ pub fn simulate(
 ) -> anyhow::Result<SimulationReport> {
     let mut open = |spec: &ComponentSpec| open_unit(spec, options.backend, options.verbose_fmu_log);
     let loaded = ssp::load(ssd, &mut open)?;
-    let system = loaded.system;
+    let system = &loaded.system;
 
     let start_time = options.start_time.or(loaded.start_time).unwrap_or(0.0);
     let stop_time = options.stop_time.or(loaded.stop_time).ok_or_else(|| {
@@ -223,11 +223,17 @@ pub fn simulate(
             .ok_or_else(|| anyhow!("\"{name}\" is not of the form component.variable"))?;
         Ok(system.find(component, variable, "requested variable")?)
     };
-    let mut extra = options
+    let mut extra = loaded.output_connectors.clone();
+    for r in options
         .record
         .iter()
         .map(|n| resolve(n))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<anyhow::Result<Vec<_>>>()?
+    {
+        if !extra.contains(&r) {
+            extra.push(r);
+        }
+    }
     let plot_refs = options
         .plot
         .iter()
@@ -238,7 +244,7 @@ pub fn simulate(
             extra.push(*r);
         }
     }
-    let mut master = Master::new(system, master_options.clone(), &extra)?;
+    let mut master = Master::new(loaded.system, master_options.clone(), &extra)?;
     let labels = master.recorded_labels();
     let plotted = options
         .plot

@@ -16,7 +16,7 @@
 
 use crate::fmi::import::VariableKind;
 use crate::fmi::model::Causality;
-use crate::master::system::{System, SystemError, Value};
+use crate::master::system::{System, SystemError, Value, VariableRef};
 use crate::master::unit::CoSimUnit;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -79,6 +79,9 @@ pub struct SspSystem {
     pub start_time: Option<f64>,
     /// DefaultExperiment stopTime (s), when given.
     pub stop_time: Option<f64>,
+    /// The Real outputs the .ssd declares as connectors, in order (recorded even when they
+    /// are connected nowhere, such as `aero.CL`).
+    pub output_connectors: Vec<VariableRef>,
 }
 
 /// Creates the unit of a component, or says why it cannot.
@@ -124,9 +127,14 @@ pub fn load(path: &Path, open_unit: &mut UnitOpener<'_>) -> Result<SspSystem, Ss
         })?;
         system.add_unit(unit).map_err(system_error)?;
     }
+    let mut output_connectors = Vec::new();
     for c in &components {
         for connector in c.connectors.iter().flat_map(|c| &c.connectors) {
-            check_connector(&system, &c.name, connector).map_err(system_error)?;
+            let r = check_connector(&system, &c.name, connector).map_err(system_error)?;
+            let v = system.variable(r);
+            if v.causality == Causality::Output && matches!(v.kind, VariableKind::Real { .. }) {
+                output_connectors.push(r);
+            }
         }
         for binding in c.parameter_bindings.iter().flat_map(|b| &b.bindings) {
             let set = parameter_set(binding, base, path)?;
@@ -189,6 +197,7 @@ pub fn load(path: &Path, open_unit: &mut UnitOpener<'_>) -> Result<SspSystem, Ss
         system,
         start_time,
         stop_time,
+        output_connectors,
     })
 }
 
@@ -227,7 +236,12 @@ fn check_well_formed(text: &str) -> Result<(), String> {
     }
 }
 
-fn check_connector(system: &System, component: &str, c: &RawConnector) -> Result<(), SystemError> {
+/// The variable of connector `c`, checked against the FMU's kind and type.
+fn check_connector(
+    system: &System,
+    component: &str,
+    c: &RawConnector,
+) -> Result<VariableRef, SystemError> {
     let context = format!("connector \"{}\" of component \"{component}\"", c.name);
     let r = system.find(component, &c.name, &context)?;
     let v = system.variable(r);
@@ -257,7 +271,7 @@ fn check_connector(system: &System, component: &str, c: &RawConnector) -> Result
             )));
         }
     }
-    Ok(())
+    Ok(r)
 }
 
 fn parameter_set(

@@ -61,7 +61,7 @@ pub enum ImportError {
     #[error(transparent)]
     Load(#[from] LoadError),
     /// An fmi2 function returned fmi2Discard, fmi2Error, fmi2Fatal or fmi2Pending.
-    #[error("{instance}: {function} returned {}{}", status_name(*status), message.as_ref().map(|m| format!(": {m}")).unwrap_or_default())]
+    #[error("{}", describe_call(instance, function, *status, message.as_deref()))]
     Call {
         /// Instance name.
         instance: String,
@@ -87,6 +87,30 @@ impl ImportError {
     pub fn is_discard(&self) -> bool {
         matches!(self, ImportError::Call { status, .. } if *status == library::FMI2_DISCARD)
     }
+}
+
+/// "instance: function returned status: message", the message without the instance and
+/// function names an FMU may already have put in front of it (so each is said once).
+fn describe_call(
+    instance: &str,
+    function: &str,
+    status: Fmi2Status,
+    message: Option<&str>,
+) -> String {
+    let mut text = format!("{instance}: {function} returned {}", status_name(status));
+    if let Some(mut m) = message.map(str::trim) {
+        while let Some(rest) = [instance, function]
+            .iter()
+            .find_map(|p| m.strip_prefix(p).and_then(|r| r.strip_prefix(": ")))
+        {
+            m = rest.trim_start();
+        }
+        if !m.is_empty() {
+            text.push_str(": ");
+            text.push_str(m);
+        }
+    }
+    text
 }
 
 /// The FMI name of a status code.
