@@ -10,6 +10,7 @@
 
 use super::ffi::*;
 use super::fmu_state::Snapshot;
+use super::handles::{lock, try_lock, Registry};
 use super::instance::{CallResult, Failure, Instance};
 use super::logger::{Logger, LOG_CALLS};
 use super::phase::{
@@ -21,6 +22,12 @@ use std::ffi::CStr;
 use std::os::raw::{c_char, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
+use std::sync::{Arc, Mutex};
+
+/// The live instances, behind their `fmi2Component` handles.
+static INSTANCES: Registry<Instance> = Registry::new();
+/// The live FMU states, each owned by the instance that made it and freed with it.
+static STATES: Registry<Snapshot> = Registry::new();
 
 #[cfg(not(test))]
 fn registry() -> &'static [crate::models::RegisteredModel] {
@@ -55,14 +62,22 @@ unsafe fn guarded(
     allowed: Phases,
     body: impl FnOnce(&mut Instance) -> CallResult,
 ) -> fmi2Status {
-    let Some(instance) = (c as *mut Instance).as_mut() else {
+    if c.is_null() {
         report_without_logger(function, "the fmi2Component is a null pointer");
         return fmi2Status::fmi2Error;
-    };
-    if !instance.is_valid() {
+    }
+    let Some(entry) = INSTANCES.get(c) else {
         report_without_logger(function, "the fmi2Component is not a live instance");
         return fmi2Status::fmi2Error;
-    }
+    };
+    let Some(mut guard) = try_lock(&entry) else {
+        report_without_logger(
+            function,
+            "the instance is inside another call (calls on one instance must not overlap)",
+        );
+        return fmi2Status::fmi2Error;
+    };
+    let instance = &mut *guard;
     instance.logger.debug(LOG_CALLS, function);
     let phase = instance.phase();
     let outcome = if allowed.contains(phase) {
@@ -139,11 +154,19 @@ unsafe fn out<'a, T>(ptr: *mut T, name: &str) -> Result<&'a mut T, Failure> {
         .ok_or_else(|| Failure::Error(format!("argument '{name}' is a null pointer")))
 }
 
-/// The snapshot behind an `fmi2FMUstate`, or an error when it is null.
-unsafe fn snapshot<'a>(state: fmi2FMUstate) -> Result<&'a mut Snapshot, Failure> {
-    (state as *mut Snapshot)
-        .as_mut()
-        .ok_or_else(|| Failure::Error("argument 'FMUstate' is a null pointer".into()))
+/// The live snapshot behind an `fmi2FMUstate`, or an error when it is null or not live.
+fn snapshot(state: fmi2FMUstate) -> Result<Arc<Mutex<Snapshot>>, Failure> {
+    if state.is_null() {
+        return Err(Failure::Error(
+            "argument 'FMUstate' is a null pointer".into(),
+        ));
+    }
+    STATES.get(state).ok_or_else(|| {
+        Failure::Error(
+            "FMU state pointer does not point to a live FMU state (freed, or not made by fmi2GetFMUstate or fmi2DeSerializeFMUstate of a live instance)"
+                .into(),
+        )
+    })
 }
 
 // ----- inquiry -----
@@ -225,7 +248,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         match created {
             Ok(instance) => {
                 instance.logger.debug(LOG_CALLS, "fmi2Instantiate");
-                Box::into_raw(Box::new(instance)) as fmi2Component
+                INSTANCES.insert(instance, ptr::null())
             }
             Err(m) => {
                 logger.status(fmi2Status::fmi2Error, &format!("fmi2Instantiate: {m}"));
@@ -242,27 +265,33 @@ pub unsafe extern "C" fn fmi2Instantiate(
     })
 }
 
-/// `fmi2FreeInstance`: release the instance (null is ignored).
+/// `fmi2FreeInstance`: release the instance and its FMU states (null is ignored). A call still
+/// running on the instance in another thread finishes first; then the memory is released.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    let Some(instance) = (c as *mut Instance).as_mut() else {
-        return;
-    };
-    if !instance.is_valid() {
-        report_without_logger(
-            "fmi2FreeInstance",
-            "the fmi2Component is not a live instance",
-        );
+    if c.is_null() {
         return;
     }
-    instance.logger.debug(LOG_CALLS, "fmi2FreeInstance");
-    instance.invalidate();
-    let boxed = Box::from_raw(c as *mut Instance);
-    if catch_unwind(AssertUnwindSafe(move || drop(boxed))).is_err() {
-        report_without_logger(
+    if let Some(entry) = INSTANCES.get(c) {
+        if let Some(instance) = try_lock(&entry) {
+            instance.logger.debug(LOG_CALLS, "fmi2FreeInstance");
+        }
+    }
+    let released = catch_unwind(|| {
+        let live = INSTANCES.remove(c);
+        STATES.remove_owned_by(c);
+        live
+    });
+    match released {
+        Ok(true) => {}
+        Ok(false) => report_without_logger(
+            "fmi2FreeInstance",
+            "the fmi2Component is not a live instance",
+        ),
+        Err(_) => report_without_logger(
             "fmi2FreeInstance",
             "internal error while releasing the instance",
-        );
+        ),
     }
 }
 
@@ -454,9 +483,12 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 ) -> fmi2Status {
     guarded(c, "fmi2GetFMUstate", ANY, |inst| {
         let slot = out(FMUstate, "FMUstate")?;
-        let existing = (*slot as *mut Snapshot).as_mut();
-        if let Some(new) = inst.save_state(existing)? {
-            *slot = Box::into_raw(Box::new(new)) as fmi2FMUstate;
+        if slot.is_null() {
+            if let Some(new) = inst.save_state(None)? {
+                *slot = STATES.insert(new, c);
+            }
+        } else {
+            inst.save_state(Some(&mut lock(&*snapshot(*slot)?)))?;
         }
         Ok(())
     })
@@ -466,7 +498,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     guarded(c, "fmi2SetFMUstate", ANY, |inst| {
-        inst.restore_state(snapshot(FMUstate)?)
+        inst.restore_state(&lock(&*snapshot(FMUstate)?))
     })
 }
 
@@ -481,10 +513,8 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         if slot.is_null() {
             return Ok(());
         }
-        let state = snapshot(*slot)?;
-        inst.check_snapshot(state)?;
-        state.invalidate();
-        drop(Box::from_raw(*slot as *mut Snapshot));
+        inst.check_snapshot(&lock(&*snapshot(*slot)?))?;
+        STATES.remove(*slot);
         *slot = ptr::null_mut();
         Ok(())
     })
@@ -499,7 +529,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     guarded(c, "fmi2SerializedFMUstateSize", ANY, |inst| {
         let size = out(size, "size")?;
-        *size = inst.serialized(snapshot(FMUstate)?)?.len();
+        *size = inst.serialized(&mut lock(&*snapshot(FMUstate)?))?.len();
         Ok(())
     })
 }
@@ -513,7 +543,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     guarded(c, "fmi2SerializeFMUstate", ANY, |inst| {
-        let bytes = inst.serialized(snapshot(FMUstate)?)?;
+        let state = snapshot(FMUstate)?;
+        let mut state = lock(&state);
+        let bytes = inst.serialized(&mut state)?;
         if size < bytes.len() {
             return Err(Failure::Error(format!(
                 "buffer of {size} bytes is too small for the {} bytes of the FMU state",
@@ -539,12 +571,13 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         let slot = out(FMUstate, "FMUstate")?;
         let bytes = slice(serializedState as *const u8, size, "serializedState")?;
         let new = inst.deserialize_state(bytes)?;
-        match (*slot as *mut Snapshot).as_mut() {
-            Some(existing) => {
-                inst.check_snapshot(existing)?;
-                *existing = new;
-            }
-            None => *slot = Box::into_raw(Box::new(new)) as fmi2FMUstate,
+        if slot.is_null() {
+            *slot = STATES.insert(new, c);
+        } else {
+            let existing = snapshot(*slot)?;
+            let mut existing = lock(&existing);
+            inst.check_snapshot(&existing)?;
+            *existing = new;
         }
         Ok(())
     })

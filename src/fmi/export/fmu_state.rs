@@ -22,9 +22,6 @@ pub const MAGIC: &[u8; 8] = b"UVLMFMUS";
 /// gains or loses a field (2: the aerodynamic solver keeps the circulation two steps back).
 pub const FORMAT_VERSION: u32 = 2;
 
-/// Marks a live [`Snapshot`] so that a pointer that is not one is recognised before use.
-const SNAPSHOT_TAG: u64 = 0x5556_4c4d_5354_4154;
-
 /// The layer's part of an instance state (what is not the model's).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LayerState {
@@ -40,7 +37,6 @@ pub struct LayerState {
 
 /// A saved instance state, behind an `fmi2FMUstate` pointer.
 pub struct Snapshot {
-    tag: u64,
     /// GUID of the model it belongs to.
     pub guid: &'static str,
     /// The layer's state.
@@ -56,22 +52,11 @@ impl Snapshot {
     /// A snapshot of model `guid`.
     pub fn new(guid: &'static str, layer: LayerState, model: Box<dyn DynModel>) -> Self {
         Snapshot {
-            tag: SNAPSHOT_TAG,
             guid,
             layer,
             model,
             serialized: None,
         }
-    }
-
-    /// Whether the tag is intact (the pointer really was a snapshot that was not freed).
-    pub fn is_valid(&self) -> bool {
-        self.tag == SNAPSHOT_TAG
-    }
-
-    /// Clear the tag before the memory is released, so a double free is detected.
-    pub fn invalidate(&mut self) {
-        self.tag = 0;
     }
 }
 

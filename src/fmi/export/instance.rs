@@ -38,16 +38,12 @@ impl From<ModelError> for Failure {
 /// Result of an instance call.
 pub type CallResult<T = ()> = Result<T, Failure>;
 
-/// Marks a live instance so that a stale or foreign `fmi2Component` is recognised.
-const INSTANCE_TAG: u64 = 0x5556_4c4d_494e_5354;
-
 /// Relative tolerance when comparing the master's communication point with the instance's time:
 /// masters accumulate `t += h` in floating point, so exact equality is too strict.
 const TIME_MATCH_TOLERANCE: f64 = 1e-9;
 
 /// One instance of a registered model.
 pub struct Instance {
-    tag: u64,
     /// Where messages go.
     pub logger: Logger,
     catalog: Catalog,
@@ -86,7 +82,6 @@ impl Instance {
         let info = (registered.info)();
         let start_time = info.default_experiment.0;
         Ok(Instance {
-            tag: INSTANCE_TAG,
             logger,
             catalog: Catalog::new(info),
             registered,
@@ -100,16 +95,6 @@ impl Instance {
             },
             string_buffer: Vec::new(),
         })
-    }
-
-    /// Whether this really is a live instance (see [`Instance::invalidate`]).
-    pub fn is_valid(&self) -> bool {
-        self.tag == INSTANCE_TAG
-    }
-
-    /// Clear the tag before the memory is released, so use after free is detected.
-    pub fn invalidate(&mut self) {
-        self.tag = 0;
     }
 
     /// The state-machine state.
@@ -415,11 +400,8 @@ impl Instance {
         )?)
     }
 
-    /// Check that `snapshot` is a live FMU state of this instance's model.
+    /// Check that `snapshot` is an FMU state of this instance's model.
     pub fn check_snapshot(&self, snapshot: &Snapshot) -> Result<(), String> {
-        if !snapshot.is_valid() {
-            return Err("FMU state pointer does not point to a live FMU state".into());
-        }
         if snapshot.guid != self.guid() {
             return Err(format!(
                 "FMU state belongs to the model with GUID {}, not to this one ({})",

@@ -16,6 +16,7 @@ pub mod abi;
 pub mod catalog;
 pub mod ffi;
 pub mod fmu_state;
+pub mod handles;
 pub mod instance;
 pub mod logger;
 pub mod model_description;

@@ -661,6 +661,35 @@ fn serialized_states_of_other_formats_or_models_are_rejected() {
     }
 }
 
+/// Handles are looked up, never dereferenced: a freed, bogus or mistyped handle is an error.
+#[test]
+fn freed_bogus_and_mistyped_handles_are_errors() {
+    let h = Harness::new();
+    let c = h.initialized();
+    let bogus: fmi2Component = ptr::without_provenance_mut(0xdead_bee0);
+    unsafe {
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), fmi2Status::fmi2OK);
+        let freed = state;
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), fmi2Status::fmi2OK);
+        for s in [freed, bogus, c] {
+            assert_eq!(fmi2SetFMUstate(c, s), fmi2Status::fmi2Error);
+            h.assert_last_error("does not point to a live FMU state");
+        }
+        let mut again = freed;
+        assert_eq!(fmi2FreeFMUstate(c, &mut again), fmi2Status::fmi2Error);
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), fmi2Status::fmi2OK);
+        fmi2FreeInstance(c);
+        // The instance's states went with it.
+        for dead in [c, bogus, state] {
+            assert_eq!(fmi2DoStep(dead, 0.0, 0.1, FMI2_TRUE), fmi2Status::fmi2Error);
+            assert_eq!(fmi2SetFMUstate(dead, state), fmi2Status::fmi2Error);
+            fmi2FreeInstance(dead);
+        }
+    }
+}
+
 #[test]
 fn input_derivatives_extrapolate_the_input_over_the_step() {
     let h = Harness::new();
