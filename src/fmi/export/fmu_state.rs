@@ -10,7 +10,11 @@
 //! | 4 | format version, little-endian u32 ([`FORMAT_VERSION`]) |
 //! | 4 | GUID length n, little-endian u32 |
 //! | n | the model's GUID, UTF-8 |
+//! | 4 | CRC-32 (IEEE) of the rest, little-endian u32: damaged bytes are refused |
 //! | rest | postcard of the layer state and the model's own postcard bytes |
+//!
+//! A decoded state is validated too (finite times, a stop time not before the start), so that
+//! bytes that pass the checksum by chance still cannot put a non-finite time into an instance.
 
 use super::phase::Phase;
 use crate::models::DynModel;
@@ -19,8 +23,9 @@ use serde::{Deserialize, Serialize};
 /// First bytes of every serialized FMU state.
 pub const MAGIC: &[u8; 8] = b"UVLMFMUS";
 /// The serialized-state format this release writes and reads. Raised whenever a model's state
-/// gains or loses a field (2: the aerodynamic solver keeps the circulation two steps back).
-pub const FORMAT_VERSION: u32 = 2;
+/// gains or loses a field (2: the aerodynamic solver keeps the circulation two steps back;
+/// 3: a CRC-32 of the payload, UvlmAero's motion history).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The layer's part of an instance state (what is not the model's).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -75,11 +80,12 @@ pub fn serialize(snapshot: &Snapshot) -> Result<Vec<u8>, String> {
     })
     .map_err(|e| format!("cannot serialize the FMU state: {e}"))?;
     let guid = snapshot.guid.as_bytes();
-    let mut bytes = Vec::with_capacity(16 + guid.len() + payload.len());
+    let mut bytes = Vec::with_capacity(20 + guid.len() + payload.len());
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     bytes.extend_from_slice(&(guid.len() as u32).to_le_bytes());
     bytes.extend_from_slice(guid);
+    bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
     bytes.extend_from_slice(&payload);
     Ok(bytes)
 }
@@ -113,7 +119,17 @@ pub fn deserialize(
             "serialized FMU state belongs to the model with GUID {stored_guid}, not to this one ({guid})"
         ));
     }
-    let (payload, rest): (Payload, _) = postcard::take_from_bytes(&bytes[16 + guid_len..])
+    let body = &bytes[16 + guid_len..];
+    let (stored_crc, payload) = body
+        .split_first_chunk::<4>()
+        .ok_or("serialized FMU state is truncated before its checksum")?;
+    let (stored_crc, crc) = (u32::from_le_bytes(*stored_crc), crc32fast::hash(payload));
+    if stored_crc != crc {
+        return Err(format!(
+            "serialized FMU state is damaged: the payload's CRC-32 is {crc:08x}, the header says {stored_crc:08x}"
+        ));
+    }
+    let (payload, rest): (Payload, _) = postcard::take_from_bytes(payload)
         .map_err(|e| format!("serialized FMU state payload is malformed: {e}"))?;
     if !rest.is_empty() {
         return Err(format!(
@@ -121,8 +137,25 @@ pub fn deserialize(
             rest.len()
         ));
     }
+    validate_layer(&payload.layer)?;
     let model = template
         .restore_same_type(&payload.model)
         .map_err(|e| e.0)?;
     Ok(Snapshot::new(guid, payload.layer, model))
+}
+
+/// A decoded layer state must have finite times and a stop time not before the start.
+fn validate_layer(layer: &LayerState) -> Result<(), String> {
+    let stop = layer.stop_time.unwrap_or(layer.start_time);
+    if ![layer.time, layer.start_time, stop]
+        .iter()
+        .all(|t| t.is_finite())
+        || stop < layer.start_time
+    {
+        return Err(format!(
+            "serialized FMU state is invalid: time {} s, start {} s, stop {:?} s",
+            layer.time, layer.start_time, layer.stop_time
+        ));
+    }
+    Ok(())
 }

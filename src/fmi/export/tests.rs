@@ -639,7 +639,7 @@ fn serialized_states_of_other_formats_or_models_are_rejected() {
                 ),
             ),
             (other_model, "belongs to the model with GUID".to_string()),
-            (truncated, "malformed".to_string()),
+            (truncated, "damaged".to_string()),
             (b"not a state at all".to_vec(), "magic bytes".to_string()),
             (vec![1, 2, 3], "3 bytes, too short".to_string()),
         ];
@@ -657,6 +657,24 @@ fn serialized_states_of_other_formats_or_models_are_rejected() {
             h.assert_last_error(&needle);
             fmi2FreeInstance(c);
         }
+        // Any one damaged byte, anywhere, is refused (CRC-32 finds every burst of 32 bits).
+        let target = h.initialized();
+        for i in 0..good.len() {
+            for flip in [0x01u8, 0x80, 0xff] {
+                let mut bad = good.clone();
+                bad[i] ^= flip;
+                let mut out: fmi2FMUstate = ptr::null_mut();
+                let status = fmi2DeSerializeFMUstate(
+                    target,
+                    bad.as_ptr() as *const fmi2Byte,
+                    bad.len(),
+                    &mut out,
+                );
+                assert_eq!(status, fmi2Status::fmi2Error, "byte {i} ^ {flip:#x}");
+                assert!(out.is_null());
+            }
+        }
+        fmi2FreeInstance(target);
         fmi2FreeInstance(c);
     }
 }
