@@ -69,6 +69,48 @@ pub enum ModeSetError {
     Inconsistent(String),
 }
 
+/// Largest mode-set file read (bytes): far more than any real mode set, far less than memory.
+pub const MAX_MODE_SET_BYTES: u64 = 64 << 20;
+
+/// The text of `path`, which must be a regular file (not a FIFO or a device, which could block
+/// or never end) of at most `limit` bytes; the error is the reason.
+pub fn read_regular_file(path: &Path, limit: u64) -> Result<String, String> {
+    use std::io::Read;
+    use std::os::unix::fs::OpenOptionsExt;
+    // Non-blocking, so that opening a FIFO does not wait for a writer; checked after opening,
+    // so that the file read is the one checked.
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(|e| e.to_string())?;
+    let meta = file.metadata().map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err(format!(
+            "not a regular file (a {})",
+            if meta.is_dir() {
+                "directory"
+            } else {
+                "FIFO, socket or device"
+            }
+        ));
+    }
+    if meta.len() > limit {
+        return Err(format!(
+            "{} bytes, more than the limit of {limit} bytes",
+            meta.len()
+        ));
+    }
+    let mut text = String::new();
+    file.take(limit + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| e.to_string())?;
+    if text.len() as u64 > limit {
+        return Err(format!("more than the limit of {limit} bytes"));
+    }
+    Ok(text)
+}
+
 impl ModeSet {
     /// Number of modes (generalized coordinates).
     pub fn len(&self) -> usize {
@@ -82,11 +124,12 @@ impl ModeSet {
 
     /// Read and validate a mode-set file.
     pub fn load(path: &Path) -> Result<ModeSet, ModeSetError> {
-        let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ModeSetError::Read {
-            path: shown.clone(),
-            reason: e.to_string(),
-        })?;
+        let shown = crate::fmi::model::abbreviate(&path.display().to_string(), 200).into_owned();
+        let text =
+            read_regular_file(path, MAX_MODE_SET_BYTES).map_err(|reason| ModeSetError::Read {
+                path: shown.clone(),
+                reason,
+            })?;
         let set: ModeSet = serde_json::from_str(&text).map_err(|e| ModeSetError::Malformed {
             path: shown,
             reason: e.to_string(),

@@ -135,6 +135,18 @@ impl ModelError {
     }
 }
 
+/// Longest echoed value in a message, in characters.
+pub const ECHO_CHARS: usize = 120;
+
+/// `text` as echoed in a message: whole when it has at most `max_chars` characters, else its
+/// start and its size ("abc... (1048576 bytes in all)"), so that a huge value never floods a log.
+pub fn abbreviate(text: &str, max_chars: usize) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(max_chars) {
+        None => text.into(),
+        Some((end, _)) => format!("{}... ({} bytes in all)", &text[..end], text.len()).into(),
+    }
+}
+
 /// Why a step failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StepError {

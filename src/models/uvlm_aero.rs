@@ -23,8 +23,8 @@
 
 use super::structural::real;
 use crate::fmi::model::{
-    Causality, Model, ModelError, ModelInfo, StepError, UnitDefinition, ValueReference,
-    Variability, Variable, VariableType,
+    abbreviate, Causality, Model, ModelError, ModelInfo, StepError, UnitDefinition, ValueReference,
+    Variability, Variable, VariableType, ECHO_CHARS,
 };
 use crate::modeset::ModeSet;
 use crate::vlm::{
@@ -307,6 +307,7 @@ impl UvlmAero {
             });
         }
         let path = self.resolve(file);
+        let file = abbreviate(file, ECHO_CHARS);
         let set = ModeSet::load(&path)
             .map_err(|e| ModelError::new(format!("parameter modeset_file = '{file}': {e}")))?;
         if set.len() > MAX_COORDINATES {
@@ -671,7 +672,8 @@ impl Model for UvlmAero {
             .ok_or_else(|| ModelError::new(format!("unknown string value reference {vr}")))?;
         if !allowed.is_empty() && !allowed.contains(&value) {
             return Err(ModelError::new(format!(
-                "parameter {name} = '{value}' is not one of: {}",
+                "parameter {name} = '{}' is not one of: {}",
+                abbreviate(value, ECHO_CHARS),
                 allowed.join(", ")
             )));
         }
@@ -1042,6 +1044,49 @@ mod tests {
             .unwrap_err()
             .0;
         assert!(e.contains("parameter U = inf must be finite"), "{e}");
+    }
+
+    #[test]
+    fn a_mode_set_that_is_not_a_regular_file_or_too_large_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("modes.fifo");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let big = dir.path().join("big.json");
+        let file = std::fs::File::create(&big).unwrap();
+        file.set_len(crate::modeset::MAX_MODE_SET_BYTES + 1)
+            .unwrap();
+        for (path, needle) in [
+            (
+                fifo.to_str().unwrap(),
+                "not a regular file (a FIFO, socket or device)",
+            ),
+            ("/dev/zero", "not a regular file"),
+            (
+                dir.path().to_str().unwrap(),
+                "not a regular file (a directory)",
+            ),
+            (big.to_str().unwrap(), "67108865 bytes, more than the limit"),
+        ] {
+            let e = initialized(|m| m.set_string(4, path).unwrap())
+                .unwrap_err()
+                .0;
+            assert!(e.contains(needle), "{path}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_huge_string_value_is_cut_in_messages() {
+        let huge = "x".repeat(1 << 20);
+        let mut model = UvlmAero::instantiate(None).unwrap();
+        let e = model.set_string(3, &huge).unwrap_err().0;
+        assert!(e.len() < 400, "{} bytes", e.len());
+        assert!(e.contains("... (1048576 bytes in all)"), "{e}");
+        let e = initialized(|m| m.set_string(4, &huge).unwrap())
+            .unwrap_err()
+            .0;
+        assert!(e.len() < 1000, "{} bytes", e.len());
     }
 
     #[test]

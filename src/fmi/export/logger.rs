@@ -133,6 +133,8 @@ impl Logger {
     }
 
     fn send(&self, status: fmi2Status, category: LogCategory, message: &str) {
+        // A backstop: whatever a message echoes, it stays a readable line.
+        let message = &*crate::fmi::model::abbreviate(message, MAX_MESSAGE_CHARS);
         let Some(callback) = self.callback else {
             // FMI 2.0 requires a logger; without one, a failure is still worth telling.
             if status != fmi2Status::fmi2OK {
@@ -159,6 +161,9 @@ impl Logger {
         }
     }
 }
+
+/// Longest message sent to the logger, in characters.
+const MAX_MESSAGE_CHARS: usize = 2000;
 
 /// A C string from Rust text, with interior NULs replaced (a message must never be lost).
 pub fn c_string_lossy(text: &str) -> CString {
