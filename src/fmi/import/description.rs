@@ -176,14 +176,40 @@ impl ModelDescription {
     }
 }
 
+/// 1-based line numbers of byte offsets of a text, counting each newline once when the offsets
+/// grow (as a reader's do), so that numbering every variable is linear in the text.
+struct LineCounter<'t> {
+    text: &'t str,
+    offset: usize,
+    line: usize,
+}
+
+impl<'t> LineCounter<'t> {
+    fn new(text: &'t str) -> Self {
+        LineCounter {
+            text,
+            offset: 0,
+            line: 1,
+        }
+    }
+
+    fn line_of(&mut self, offset: u64) -> usize {
+        let offset = (offset as usize).min(self.text.len());
+        if offset < self.offset {
+            *self = LineCounter::new(self.text);
+        }
+        self.line += self.text.as_bytes()[self.offset..offset]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        self.offset = offset;
+        self.line
+    }
+}
+
 /// Check well-formedness and return the 1-based line of each `ScalarVariable`, in order.
 fn well_formed_variable_lines(text: &str, file: &str) -> Result<Vec<usize>, DescriptionError> {
-    let line_of = |offset: u64| {
-        text[..(offset as usize).min(text.len())]
-            .matches('\n')
-            .count()
-            + 1
-    };
+    let mut counter = LineCounter::new(text);
     let mut reader = quick_xml::Reader::from_str(text);
     reader.config_mut().check_end_names = true;
     let mut lines = Vec::new();
@@ -198,13 +224,13 @@ fn well_formed_variable_lines(text: &str, file: &str) -> Result<Vec<usize>, Desc
                 let start = text[before as usize..]
                     .find('<')
                     .map_or(before as usize, |i| before as usize + i);
-                lines.push(line_of(start as u64));
+                lines.push(counter.line_of(start as u64));
             }
             Ok(_) => {}
             Err(e) => {
                 return Err(DescriptionError {
                     file: file.to_string(),
-                    line: line_of(reader.error_position()),
+                    line: counter.line_of(reader.error_position()),
                     reason: format!("malformed XML: {e}"),
                 })
             }
@@ -424,6 +450,7 @@ impl RawModelDescription {
                 raw.into_typed(&AttributeReader { file, line })
             })
             .collect::<Result<Vec<_>, _>>()?;
+        check_unique_names(file, &variables)?;
         Ok(ModelDescription {
             fmi_version,
             model_name: top.required("modelName", &self.model_name)?.to_string(),
@@ -434,6 +461,47 @@ impl RawModelDescription {
             variables,
         })
     }
+}
+
+/// Variable names must be unique (FMI 2.0, 2.2.7): the error names each repeated one with its
+/// lines.
+fn check_unique_names(file: &str, variables: &[ScalarVariable]) -> Result<(), DescriptionError> {
+    let mut first_line: std::collections::HashMap<&str, usize> = Default::default();
+    let mut repeated: Vec<(&str, usize, usize)> = Vec::new();
+    for v in variables {
+        if let Some(&first) = first_line.get(v.name.as_str()) {
+            repeated.push((&v.name, first, v.line));
+        } else {
+            first_line.insert(&v.name, v.line);
+        }
+    }
+    let Some(&(_, _, line)) = repeated.first() else {
+        return Ok(());
+    };
+    let listed: Vec<String> = repeated
+        .iter()
+        .take(10)
+        .map(|(name, first, again)| {
+            format!(
+                "\"{}\" (lines {first} and {again})",
+                crate::fmi::model::abbreviate(name, 120)
+            )
+        })
+        .collect();
+    let more = repeated.len().saturating_sub(listed.len());
+    Err(DescriptionError {
+        file: file.to_string(),
+        line,
+        reason: format!(
+            "duplicate variable names: {}{}",
+            listed.join(", "),
+            if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            }
+        ),
+    })
 }
 
 impl RawScalarVariable {
@@ -521,6 +589,47 @@ mod tests {
   </ModelVariables>
   <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
 </fmiModelDescription>"#;
+
+    /// A description of `n` variables, one per line after the header.
+    fn with_variables(n: usize) -> String {
+        let mut text = GOOD.split("<ModelVariables>").next().unwrap().to_string();
+        text.push_str("<ModelVariables>\n");
+        for i in 0..n {
+            text.push_str(&format!(
+                "    <ScalarVariable name=\"v{i}\" valueReference=\"{i}\" causality=\"input\"><Real start=\"0\"/></ScalarVariable>\n"
+            ));
+        }
+        text.push_str("  </ModelVariables>\n</fmiModelDescription>\n");
+        text
+    }
+
+    /// Parsing is linear in the number of variables (it used to count lines from the start
+    /// for every variable: 400k variables did not finish in 120 s).
+    #[test]
+    fn four_hundred_thousand_variables_parse_in_linear_time() {
+        let text = with_variables(400_000);
+        let start = std::time::Instant::now();
+        let d = ModelDescription::parse(&text, "big.xml").unwrap();
+        eprintln!(
+            "400000 variables ({} MB) parsed in {:.2} s",
+            text.len() / 1_000_000,
+            start.elapsed().as_secs_f64()
+        );
+        assert_eq!(d.variables.len(), 400_000);
+        assert_eq!(d.variables[399_999].line, 400_005);
+    }
+
+    #[test]
+    fn duplicate_variable_names_are_an_error_naming_them() {
+        let text = with_variables(4)
+            .replace("name=\"v2\"", "name=\"v0\"")
+            .replace("name=\"v3\"", "name=\"v1\"");
+        let e = ModelDescription::parse(&text, "dup.xml").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "dup.xml:8: duplicate variable names: \"v0\" (lines 6 and 8), \"v1\" (lines 7 and 9)"
+        );
+    }
 
     #[test]
     fn parses_variables_and_capabilities() {
