@@ -13,6 +13,7 @@
 
 pub mod description;
 pub mod library;
+pub mod unpack;
 
 pub use description::{CoSimCapabilities, ModelDescription, ScalarVariable, VariableKind};
 pub use library::LoadError;
@@ -147,16 +148,13 @@ impl Fmu {
             path: path.to_path_buf(),
             reason: e.to_string(),
         })?;
-        let unpacked = tempfile::Builder::new()
-            .prefix("uvlm-fmu-import-")
-            .tempdir()
-            .map_err(io)?;
-        archive
-            .extract(unpacked.path())
-            .map_err(|e| ImportError::Archive {
-                path: path.to_path_buf(),
-                reason: e.to_string(),
-            })?;
+        let archive_error = |reason: String| ImportError::Archive {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let limit = unpack::max_extracted_bytes().map_err(archive_error)?;
+        let unpacked = unpack::new_folder().map_err(io)?;
+        unpack::extract(&mut archive, unpacked.path(), limit).map_err(archive_error)?;
         let md_path = unpacked.path().join("modelDescription.xml");
         let text = std::fs::read_to_string(&md_path).map_err(|_| ImportError::MissingEntry {
             path: path.to_path_buf(),
@@ -169,7 +167,8 @@ impl Fmu {
             description.co_simulation.model_identifier
         );
         let binary = unpacked.path().join(&entry);
-        if !binary.is_file() {
+        // A regular file, not a link (extraction writes none; this also guards the folder).
+        if !std::fs::symlink_metadata(&binary).is_ok_and(|m| m.is_file()) {
             return Err(ImportError::MissingEntry {
                 path: path.to_path_buf(),
                 entry,
