@@ -19,8 +19,9 @@
 //!
 //! A unit that declares `canInterpolateInputs` gets the value at t and the first derivative
 //! (x(t+h) - x(t)) / h, i.e. the input ramps linearly over the step; any other unit holds the
-//! step's mean (x(t) + x(t+h)) / 2 of the guess (DESIGN.md, "Step semantics"). Both keep the
-//! coupling second order in h.
+//! mean of that ramp (DESIGN.md, "Step semantics"), over each of a few sub-steps when it can vary
+//! its step size. Both keep the coupling second order in h; the sub-steps cut the error
+//! constant of the held input by their number squared.
 //!
 //! Loose coupling steps once per communication step with the inputs held at their values at t:
 //! Jacobi steps every unit with the interface at t; Gauss-Seidel steps the units in order, each
@@ -72,6 +73,9 @@ pub struct MasterOptions {
     pub iqn_reuse_steps: usize,
     /// Order of the interface predictor (0 constant, 1 linear, 2 quadratic extrapolation).
     pub predictor_order: usize,
+    /// Sub-steps per communication step of a unit that cannot interpolate its inputs (and can
+    /// vary its step size), each holding the mean of the guessed input over it.
+    pub held_input_substeps: usize,
 }
 
 impl Default for MasterOptions {
@@ -87,6 +91,7 @@ impl Default for MasterOptions {
             initial_relaxation: 0.5,
             iqn_reuse_steps: 8,
             predictor_order: 2,
+            held_input_substeps: 4,
         }
     }
 }
@@ -541,38 +546,65 @@ impl Master {
         self.history.truncate(3);
     }
 
-    /// Set unit `u`'s connected inputs from the interface. With `coupled` (strong coupling), a
-    /// unit that interpolates gets a ramp from `x_start` to `x_end` over `h`, and one that holds
-    /// its inputs gets the step's mean (x_start + x_end) / 2: the trapezoidal average, so that
-    /// the held input integrates to the right impulse to second order. Otherwise (loose
-    /// coupling) the input is held at `x_end`.
-    fn set_inputs(
+    /// Step unit `u` from `t` by `h` (strong coupling) with its connected inputs following the
+    /// guess from `x_start` to `x_end`: a unit that interpolates gets the ramp (value and
+    /// derivative); one that holds its inputs is stepped in [`MasterOptions::held_input_substeps`]
+    /// sub-steps (one if it cannot vary its step size), each holding the ramp's mean over it, i.e.
+    /// the trapezoidal average, so that the held input gives the right impulse to second order.
+    fn step_coupled(
         &mut self,
         u: usize,
+        t: f64,
+        h: f64,
         x_start: &[f64],
         x_end: &[f64],
-        h: f64,
-        coupled: bool,
     ) -> Result<(), UnitError> {
         let inputs = &self.inputs[u];
-        if inputs.vrs.is_empty() {
-            return Ok(());
-        }
         let unit = &mut self.system.units[u];
-        let gather = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
-            inputs.sources.iter().map(|&s| f(s)).collect()
+        let along = |theta: f64| -> Vec<f64> {
+            inputs
+                .sources
+                .iter()
+                .map(|&s| x_start[s] + theta * (x_end[s] - x_start[s]))
+                .collect()
         };
-        match (coupled, inputs.interpolate) {
-            (true, true) => {
-                unit.set_reals(&inputs.vrs, &gather(&|s| x_start[s]))?;
-                let slope = gather(&|s| (x_end[s] - x_start[s]) / h);
-                unit.set_real_input_derivatives(&inputs.vrs, &slope)
+        if inputs.vrs.is_empty() || inputs.interpolate {
+            if !inputs.vrs.is_empty() {
+                unit.set_reals(&inputs.vrs, &along(0.0))?;
+                let slope: Vec<f64> = inputs
+                    .sources
+                    .iter()
+                    .map(|&s| (x_end[s] - x_start[s]) / h)
+                    .collect();
+                unit.set_real_input_derivatives(&inputs.vrs, &slope)?;
             }
-            (true, false) => {
-                unit.set_reals(&inputs.vrs, &gather(&|s| 0.5 * (x_start[s] + x_end[s])))
-            }
-            (false, _) => unit.set_reals(&inputs.vrs, &gather(&|s| x_end[s])),
+            return unit.do_step(t, h);
         }
+        let k = if unit
+            .capabilities()
+            .can_handle_variable_communication_step_size
+        {
+            self.options.held_input_substeps.max(1)
+        } else {
+            1
+        };
+        for j in 0..k {
+            let (a, b) = (j as f64 / k as f64, (j + 1) as f64 / k as f64);
+            unit.set_reals(&inputs.vrs, &along(0.5 * (a + b)))?;
+            unit.do_step(t + a * h, (b - a) * h)?;
+        }
+        Ok(())
+    }
+
+    /// Step unit `u` from `t` by `h` (loose coupling) with its connected inputs held at `x`.
+    fn step_held(&mut self, u: usize, t: f64, h: f64, x: &[f64]) -> Result<(), UnitError> {
+        let inputs = &self.inputs[u];
+        let unit = &mut self.system.units[u];
+        if !inputs.vrs.is_empty() {
+            let held: Vec<f64> = inputs.sources.iter().map(|&s| x[s]).collect();
+            unit.set_reals(&inputs.vrs, &held)?;
+        }
+        unit.do_step(t, h)
     }
 
     fn read_outputs(&mut self, u: usize, x: &mut [f64]) -> Result<(), UnitError> {
@@ -614,8 +646,7 @@ impl Master {
                 if k > 0 {
                     self.system.units[u].restore_state().map_err(&err)?;
                 }
-                self.set_inputs(u, &x_start, &g, h, true).map_err(&err)?;
-                self.system.units[u].do_step(t, h).map_err(&err)?;
+                self.step_coupled(u, t, h, &x_start, &g).map_err(&err)?;
                 self.read_outputs(u, &mut g).map_err(&err)?;
             }
             if let Some(bad) = g.iter().position(|v| !v.is_finite()) {
@@ -685,9 +716,7 @@ impl Master {
             } else {
                 x_start.clone()
             };
-            self.set_inputs(u, &x_start, &source, h, false)
-                .map_err(&err)?;
-            self.system.units[u].do_step(t, h).map_err(&err)?;
+            self.step_held(u, t, h, &source).map_err(&err)?;
             self.read_outputs(u, &mut x).map_err(&err)?;
         }
         if let Some(bad) = x.iter().position(|v| !v.is_finite()) {

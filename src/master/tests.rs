@@ -310,20 +310,29 @@ fn loose_coupling_shows_first_order_lag() {
     }
 }
 
-/// A unit that cannot interpolate holds the step's mean of its input: still second order.
+/// A unit that cannot interpolate holds the step's mean of its input, over the whole step or
+/// over sub-steps: still second order.
 #[test]
 fn strong_coupling_with_held_inputs_is_second_order() {
-    let errors: Vec<f64> = [0.04, 0.02, 0.01]
-        .iter()
-        .map(|&h| run::<false>(options(h, Coupling::Strong, Acceleration::IqnIls), KC_TEST).0)
-        .collect();
-    let orders = observed_order(&errors);
-    eprintln!(
-        "strong, held inputs: errors {}, orders {orders:.3?}",
-        sci(&errors)
-    );
-    for p in orders {
-        assert!((p - 2.0).abs() < 0.15, "order {p}");
+    for substeps in [1, 4] {
+        let errors: Vec<f64> = [0.04, 0.02, 0.01]
+            .iter()
+            .map(|&h| {
+                let o = MasterOptions {
+                    held_input_substeps: substeps,
+                    ..options(h, Coupling::Strong, Acceleration::IqnIls)
+                };
+                run::<false>(o, KC_TEST).0
+            })
+            .collect();
+        let orders = observed_order(&errors);
+        eprintln!(
+            "strong, held inputs, {substeps} sub-steps: errors {}, orders {orders:.3?}",
+            sci(&errors)
+        );
+        for p in orders {
+            assert!((p - 2.0).abs() < 0.15, "{substeps} sub-steps: order {p}");
+        }
     }
 }
 
