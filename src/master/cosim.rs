@@ -438,12 +438,27 @@ impl Master {
     fn initialize(&mut self) -> Result<(), MasterError> {
         let (start, stop) = (self.options.start_time, self.options.stop_time);
         let err = Self::unit_error(start);
-        let rollback = self.system.units.iter().all(|u| u.can_roll_back());
+        // Why the units cannot be initialized again, if they cannot.
+        let mut once = self
+            .system
+            .units
+            .iter()
+            .find(|u| !u.can_roll_back())
+            .map(|u| format!("component \"{}\" cannot roll back", u.name()));
+        for unit in self.system.units.iter_mut() {
+            if once.is_some() {
+                break;
+            }
+            if let Err(e) = unit.save_state() {
+                once = Some(format!(
+                    "component \"{}\" cannot save its state before initialization ({e})",
+                    unit.name()
+                ));
+            }
+        }
+        let rollback = once.is_none();
         for u in 0..self.system.units.len() {
             let unit = &mut self.system.units[u];
-            if rollback {
-                unit.save_state().map_err(&err)?;
-            }
             unit.enter_initialization(start, Some(stop)).map_err(&err)?;
             self.system.apply_parameters(u)?;
         }
@@ -495,10 +510,9 @@ impl Master {
             }
         }
         if !settled {
-            let w = if rollback {
-                format!("the initialization did not settle in {passes} passes over the components: the initial values depend on the order of the components")
-            } else {
-                "a component cannot roll back, so the components are initialized once in their listed order, each with the outputs of those before it".to_string()
+            let w = match &once {
+                None => format!("the initialization did not settle in {passes} passes over the components: the initial values depend on the order of the components"),
+                Some(why) => format!("{why}, so the components are initialized once in their listed order, each with the outputs of those before it"),
             };
             eprintln!("uvlm-fmu: warning: {w}");
             self.warnings.push(w);

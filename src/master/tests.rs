@@ -457,6 +457,13 @@ fn a_unit_that_cannot_roll_back_falls_back_to_gauss_seidel_with_a_warning() {
         "{:?}",
         summary.warnings
     );
+    assert!(
+        summary.warnings[1].contains(
+            "component \"b\" cannot roll back, so the components are initialized once in their listed order"
+        ),
+        "{:?}",
+        summary.warnings
+    );
 }
 
 #[test]
