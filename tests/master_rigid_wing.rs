@@ -176,3 +176,139 @@ fn the_coupled_result_converges_with_the_step_and_loose_coupling_lags() {
     );
     assert!(lag_orders.windows(2).all(|w| w[1] < w[0]), "{lag_orders:?}");
 }
+
+const QDOT_CONNECTIONS: &str = r#"
+      <ssd:Connection startElement="structure" startConnector="qdot[1]" endElement="aero" endConnector="qdot[1]"/>
+      <ssd:Connection startElement="structure" startConnector="qdot[2]" endElement="aero" endConnector="qdot[2]"/>"#;
+
+/// The aero FMU's rates left unconnected keep their start value 0: the run warns listing them;
+/// with `qdot_source = "difference"` UvlmAero derives them from q and recovers the result.
+#[test]
+fn unconnected_rates_are_a_warning_and_the_difference_of_q_replaces_them() {
+    let stop = 0.6;
+    let run = |replacements: &[(&str, &str)], tag: &str| {
+        let (dir, ssd) = example_system(EXAMPLE, replacements);
+        let (header, cols, report) = simulate_columns(
+            &ssd,
+            &dir.path().join(tag),
+            options(0.01, stop, Coupling::Strong, Acceleration::IqnIls),
+        );
+        ((header, cols), report.summary.warnings)
+    };
+    let (reference, warnings) = run(&[], "reference");
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let (unconnected, warnings) = run(&[(QDOT_CONNECTIONS, "")], "unconnected");
+    assert_eq!(
+        warnings,
+        ["2 input(s) connected nowhere keep their start values for the whole run: aero.qdot[1] = 0, aero.qdot[2] = 0"]
+    );
+    let difference = r#"<ssv:Parameter name="qdot_source"><ssv:String value="difference"/></ssv:Parameter>
+                  <ssv:Parameter name="wake">"#;
+    let (derived, _) = run(
+        &[
+            (QDOT_CONNECTIONS, ""),
+            (r#"<ssv:Parameter name="wake">"#, difference),
+        ],
+        "derived",
+    );
+    let alpha = &reference.1[reference
+        .0
+        .iter()
+        .position(|h| h == "structure.q[2]")
+        .unwrap()];
+    let peak = alpha.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    let (lost, recovered) = (
+        alpha_difference(&unconnected, &reference) / peak,
+        alpha_difference(&derived, &reference) / peak,
+    );
+    eprintln!(
+        "alpha to {stop} s, relative to its peak {peak:.3e} rad: rates unconnected {lost:.3e}, derived from q {recovered:.3e}"
+    );
+    assert!(lost > 0.1, "{lost}");
+    assert!(recovered < 0.02, "{recovered}");
+}
+
+/// Listing the aerodynamics before the structure gives the same run: the initialization
+/// re-initializes the aerodynamics once the structure's initial motion is known.
+#[test]
+fn the_order_of_the_components_does_not_change_the_answer() {
+    let (dir, ssd) = example_system(EXAMPLE, &[]);
+    let text = std::fs::read_to_string(&ssd).unwrap();
+    let structure = text.find(r#"<ssd:Component name="structure""#).unwrap();
+    let aero = text.find(r#"<ssd:Component name="aero""#).unwrap();
+    let end = text.find("</ssd:Elements>").unwrap();
+    let reordered = [
+        &text[..structure],
+        &text[aero..end],
+        &text[structure..aero],
+        &text[end..],
+    ]
+    .concat();
+    let aero_first = ssd.with_file_name("aero_first.ssd");
+    std::fs::write(&aero_first, reordered).unwrap();
+    let o = options(0.01, 1.0, Coupling::Strong, Acceleration::IqnIls);
+    let (h1, listed, r1) = simulate_columns(&ssd, &dir.path().join("listed"), o.clone());
+    let (h2, swapped, r2) = simulate_columns(&aero_first, &dir.path().join("swapped"), o);
+    assert_eq!(h1, h2);
+    // Each column's largest difference relative to its peak: the converged coupled solutions
+    // differ only within the iteration tolerance (1e-10 of the scale of each interface value).
+    let worst = listed
+        .iter()
+        .zip(&swapped)
+        .map(|(a, b)| {
+            let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            max_difference(std::slice::from_ref(a), std::slice::from_ref(b))
+                / peak.max(f64::MIN_POSITIVE)
+        })
+        .fold(0.0, f64::max);
+    let q2 = h1.iter().position(|h| h == "aero.Q[2]").unwrap();
+    eprintln!(
+        "structure first vs aero first, {} columns to 1 s: max difference relative to each column's peak {worst:e}; initial aero.Q[2] {} and {} N m",
+        h1.len(),
+        listed[q2][0],
+        swapped[q2][0]
+    );
+    assert!(
+        listed[q2][0].abs() > 0.1,
+        "the initial loads see alpha_start"
+    );
+    assert_eq!(listed[q2][0], swapped[q2][0]);
+    assert!(worst <= 1e-9, "{worst}");
+    assert!(r1.summary.warnings.is_empty() && r2.summary.warnings.is_empty());
+}
+
+/// `aero.CL`, declared as a connector but connected nowhere, is recorded without `--record`;
+/// a failing FMU call names the instance and the function once.
+#[test]
+fn declared_outputs_are_recorded_and_errors_say_each_thing_once() {
+    let (dir, ssd) = example_system(EXAMPLE, &[]);
+    let o = SimulateOptions {
+        record: Vec::new(),
+        ..options(0.01, 0.03, Coupling::Strong, Acceleration::IqnIls)
+    };
+    let (header, cols, _) = simulate_columns(&ssd, &dir.path().join("run"), o.clone());
+    let cl = header.iter().position(|h| h == "aero.CL").expect("aero.CL");
+    assert!(cols[cl].iter().all(|c| c.abs() > 0.0), "{:?}", cols[cl]);
+
+    let (dir, ssd) = example_system(
+        EXAMPLE,
+        &[(
+            r#"name="U"><ssv:Real value="25"/>"#,
+            r#"name="U"><ssv:Real value="-3"/>"#,
+        )],
+    );
+    let o = SimulateOptions {
+        out_dir: dir.path().join("bad"),
+        ..o
+    };
+    let e = uvlm_fmu::master::session::simulate(&ssd, &o, &mut |_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("aero: fmi2ExitInitializationMode returned fmi2Error: parameter U = -3 must be positive"),
+        "{e}"
+    );
+    for word in ["aero:", "fmi2ExitInitializationMode", "U = -3"] {
+        assert_eq!(e.matches(word).count(), 1, "{word} in {e}");
+    }
+}

@@ -17,19 +17,22 @@
 //! A serial sweep squares the contraction of a parallel (Jacobi) one and gives the accelerators a
 //! fixed-point map with eigenvalues of one sign, which a scalar Aitken relaxation needs.
 //!
-//! An input is held at the guess for the end of the step, except on a unit that declares
-//! `canInterpolateInputs`: it gets the value at t and the first derivative (x(t+h) - x(t)) / h,
-//! i.e. the input ramps linearly over the step, which makes the coupling second order in h.
+//! A unit that declares `canInterpolateInputs` gets the value at t and the first derivative
+//! (x(t+h) - x(t)) / h, i.e. the input ramps linearly over the step; any other unit holds the
+//! mean of that ramp (DESIGN.md, "Step semantics"), over each of a few sub-steps when it can vary
+//! its step size. Both keep the coupling second order in h; the sub-steps cut the error
+//! constant of the held input by their number squared.
 //!
 //! Loose coupling steps once per communication step with the inputs held at their values at t:
 //! Jacobi steps every unit with the interface at t; Gauss-Seidel steps the units in order, each
 //! seeing the outputs at t + h of the units before it. Strong coupling falls back to
 //! Gauss-Seidel, with a warning, when a unit cannot roll back.
 //!
-//! Initialization runs in the order of the units: each unit gets its connected inputs from the
-//! outputs of the units initialized before it (so list the structure, whose outputs are its
-//! initial state, before the aerodynamics).
+//! Initialization does not depend on the order of the units: each unit gets its connected inputs
+//! from the outputs of the units initialized before it, and a unit whose inputs then change is
+//! rolled back and initialized again until nothing changes.
 
+use crate::fmi::import::VariableKind;
 use crate::fmi::model::ValueReference;
 use crate::master::accel::{Acceleration, Accelerator};
 use crate::master::system::{System, SystemError, VariableRef};
@@ -70,6 +73,9 @@ pub struct MasterOptions {
     pub iqn_reuse_steps: usize,
     /// Order of the interface predictor (0 constant, 1 linear, 2 quadratic extrapolation).
     pub predictor_order: usize,
+    /// Sub-steps per communication step of a unit that cannot interpolate its inputs (and can
+    /// vary its step size), each holding the mean of the guessed input over it.
+    pub held_input_substeps: usize,
 }
 
 impl Default for MasterOptions {
@@ -85,6 +91,7 @@ impl Default for MasterOptions {
             initial_relaxation: 0.5,
             iqn_reuse_steps: 8,
             predictor_order: 2,
+            held_input_substeps: 4,
         }
     }
 }
@@ -186,6 +193,16 @@ struct UnitInputs {
     vrs: Vec<ValueReference>,
     sources: Vec<usize>,
     interpolate: bool,
+}
+
+/// Whether a unit initialized with the connected inputs `before` would see the same `now`
+/// (equal to a relative 1e-13, so that a converging initialization ends).
+fn same_inputs(before: &[Option<f64>], now: &[Option<f64>]) -> bool {
+    before.iter().zip(now).all(|(a, b)| match (a, b) {
+        (Some(a), Some(b)) => (a - b).abs() <= 1e-13 * a.abs().max(b.abs()),
+        (None, None) => true,
+        _ => false,
+    })
 }
 
 /// The interface outputs of one unit: value references and their interface indices.
@@ -301,16 +318,34 @@ impl Master {
 
         let mut coupling = options.coupling;
         let mut warnings = Vec::new();
+        let unconnected = system.unconnected_inputs();
+        if !unconnected.is_empty() {
+            let list: Vec<String> = unconnected
+                .iter()
+                .map(|r| match system.variable(*r).kind {
+                    VariableKind::Real { start: Some(s), .. } => {
+                        format!("{} = {s}", system.label(*r))
+                    }
+                    _ => system.label(*r),
+                })
+                .collect();
+            warnings.push(format!(
+                "{} input(s) connected nowhere keep their start values for the whole run: {}",
+                list.len(),
+                list.join(", ")
+            ));
+        }
         if coupling == Coupling::Strong {
             if let Some(u) = system.units.iter().find(|u| !u.can_roll_back()) {
-                let w = format!(
+                warnings.push(format!(
                     "component \"{}\" cannot roll back (canGetAndSetFMUstate is false): falling back to loose Gauss-Seidel coupling",
                     u.name()
-                );
-                eprintln!("uvlm-fmu: warning: {w}");
-                warnings.push(w);
+                ));
                 coupling = Coupling::GaussSeidel;
             }
+        }
+        for w in &warnings {
+            eprintln!("uvlm-fmu: warning: {w}");
         }
         let n = sources.len();
         Ok(Master {
@@ -364,10 +399,11 @@ impl Master {
         summary: &mut RunSummary,
     ) -> Result<(), MasterError> {
         summary.coupling = self.coupling;
-        summary.warnings = self.warnings.clone();
         let o = self.options.clone();
         observer.begin(&self.recorded_labels())?;
-        self.initialize()?;
+        let initialized = self.initialize();
+        summary.warnings = self.warnings.clone();
+        initialized?;
         let mut values = vec![0.0; self.recorded.len()];
         self.read_recorded(&mut values, o.start_time)?;
         observer.sample(o.start_time, &values, None)?;
@@ -394,39 +430,95 @@ impl Master {
         move |source| MasterError::Unit { time, source }
     }
 
+    /// Initialize the units so that the result does not depend on their order: each unit is
+    /// initialized with the connected outputs available so far, in passes over the units; a unit
+    /// whose connected inputs changed since it was initialized is rolled back to its state
+    /// before initialization and initialized again, until a pass changes nothing. A structure
+    /// listed after the aerodynamics thus still gives them its initial motion.
     fn initialize(&mut self) -> Result<(), MasterError> {
-        let o = &self.options;
-        let err = Self::unit_error(o.start_time);
+        let (start, stop) = (self.options.start_time, self.options.stop_time);
+        let err = Self::unit_error(start);
+        // Why the units cannot be initialized again, if they cannot.
+        let mut once = self
+            .system
+            .units
+            .iter()
+            .find(|u| !u.can_roll_back())
+            .map(|u| format!("component \"{}\" cannot roll back", u.name()));
         for unit in self.system.units.iter_mut() {
-            unit.enter_initialization(o.start_time, Some(o.stop_time))
-                .map_err(&err)?;
-        }
-        self.system.apply_parameters()?;
-        let n = self.scale.len();
-        let mut x = vec![0.0; n];
-        // Units initialized in order, each fed by those before it; an output that is never read
-        // before its unit initializes keeps its placeholder 0 only as an unused value.
-        let mut available = vec![false; n];
-        for u in 0..self.system.units.len() {
-            let inputs = &self.inputs[u];
-            let (vrs, vals): (Vec<_>, Vec<_>) = inputs
-                .vrs
-                .iter()
-                .zip(&inputs.sources)
-                .filter(|(_, s)| available[**s])
-                .map(|(vr, s)| (*vr, x[*s]))
-                .unzip();
-            let unit = &mut self.system.units[u];
-            unit.set_reals(&vrs, &vals).map_err(&err)?;
-            unit.exit_initialization().map_err(&err)?;
-            let outputs = &self.outputs[u];
-            let mut out = vec![0.0; outputs.vrs.len()];
-            unit.get_reals(&outputs.vrs, &mut out).map_err(&err)?;
-            for (i, v) in outputs.indices.iter().zip(out) {
-                x[*i] = v;
-                available[*i] = true;
+            if once.is_some() {
+                break;
+            }
+            if let Err(e) = unit.save_state() {
+                once = Some(format!(
+                    "component \"{}\" cannot save its state before initialization ({e})",
+                    unit.name()
+                ));
             }
         }
+        let rollback = once.is_none();
+        for u in 0..self.system.units.len() {
+            let unit = &mut self.system.units[u];
+            unit.enter_initialization(start, Some(stop)).map_err(&err)?;
+            self.system.apply_parameters(u)?;
+        }
+        let n = self.scale.len();
+        let mut x: Vec<Option<f64>> = vec![None; n];
+        // The connected inputs each unit was initialized with (None: its start value).
+        let mut initialized_with: Vec<Option<Vec<Option<f64>>>> =
+            vec![None; self.system.units.len()];
+        let passes = if rollback {
+            2 * self.system.units.len() + 1
+        } else {
+            1
+        };
+        let mut settled = false;
+        for _ in 0..passes {
+            settled = true;
+            for (u, fed) in initialized_with.iter_mut().enumerate() {
+                let given: Vec<Option<f64>> =
+                    self.inputs[u].sources.iter().map(|&s| x[s]).collect();
+                if let Some(before) = fed.as_ref() {
+                    if same_inputs(before, &given) {
+                        continue;
+                    }
+                    let unit = &mut self.system.units[u];
+                    unit.restore_state().map_err(&err)?;
+                    unit.enter_initialization(start, Some(stop)).map_err(&err)?;
+                    self.system.apply_parameters(u)?;
+                }
+                settled = false;
+                let (vrs, vals): (Vec<_>, Vec<_>) = self.inputs[u]
+                    .vrs
+                    .iter()
+                    .zip(&given)
+                    .filter_map(|(vr, v)| v.map(|v| (*vr, v)))
+                    .unzip();
+                let unit = &mut self.system.units[u];
+                unit.set_reals(&vrs, &vals).map_err(&err)?;
+                unit.exit_initialization().map_err(&err)?;
+                let outputs = &self.outputs[u];
+                let mut out = vec![0.0; outputs.vrs.len()];
+                unit.get_reals(&outputs.vrs, &mut out).map_err(&err)?;
+                for (i, v) in outputs.indices.iter().zip(out) {
+                    x[*i] = Some(v);
+                }
+                *fed = Some(given);
+            }
+            if settled {
+                break;
+            }
+        }
+        if !settled {
+            let w = match &once {
+                None => format!("the initialization did not settle in {passes} passes over the components: the initial values depend on the order of the components"),
+                Some(why) => format!("{why}, so the components are initialized once in their listed order, each with the outputs of those before it"),
+            };
+            eprintln!("uvlm-fmu: warning: {w}");
+            self.warnings.push(w);
+        }
+        // Every output is read when its unit initializes.
+        let x: Vec<f64> = x.into_iter().map(|v| v.unwrap_or(0.0)).collect();
         for (s, v) in self.scale.iter_mut().zip(&x) {
             *s = v.abs();
         }
@@ -468,34 +560,65 @@ impl Master {
         self.history.truncate(3);
     }
 
-    /// Set unit `u`'s connected inputs from the interface: held at `x_end`, or ramped from
-    /// `x_start` to `x_end` over `h` when the unit interpolates and `ramp` is set.
-    fn set_inputs(
+    /// Step unit `u` from `t` by `h` (strong coupling) with its connected inputs following the
+    /// guess from `x_start` to `x_end`: a unit that interpolates gets the ramp (value and
+    /// derivative); one that holds its inputs is stepped in [`MasterOptions::held_input_substeps`]
+    /// sub-steps (one if it cannot vary its step size), each holding the ramp's mean over it, i.e.
+    /// the trapezoidal average, so that the held input gives the right impulse to second order.
+    fn step_coupled(
         &mut self,
         u: usize,
+        t: f64,
+        h: f64,
         x_start: &[f64],
         x_end: &[f64],
-        h: f64,
-        ramp: bool,
     ) -> Result<(), UnitError> {
         let inputs = &self.inputs[u];
-        if inputs.vrs.is_empty() {
-            return Ok(());
-        }
         let unit = &mut self.system.units[u];
-        if ramp && inputs.interpolate {
-            let start: Vec<f64> = inputs.sources.iter().map(|&s| x_start[s]).collect();
-            let slope: Vec<f64> = inputs
+        let along = |theta: f64| -> Vec<f64> {
+            inputs
                 .sources
                 .iter()
-                .map(|&s| (x_end[s] - x_start[s]) / h)
-                .collect();
-            unit.set_reals(&inputs.vrs, &start)?;
-            unit.set_real_input_derivatives(&inputs.vrs, &slope)
-        } else {
-            let end: Vec<f64> = inputs.sources.iter().map(|&s| x_end[s]).collect();
-            unit.set_reals(&inputs.vrs, &end)
+                .map(|&s| x_start[s] + theta * (x_end[s] - x_start[s]))
+                .collect()
+        };
+        if inputs.vrs.is_empty() || inputs.interpolate {
+            if !inputs.vrs.is_empty() {
+                unit.set_reals(&inputs.vrs, &along(0.0))?;
+                let slope: Vec<f64> = inputs
+                    .sources
+                    .iter()
+                    .map(|&s| (x_end[s] - x_start[s]) / h)
+                    .collect();
+                unit.set_real_input_derivatives(&inputs.vrs, &slope)?;
+            }
+            return unit.do_step(t, h);
         }
+        let k = if unit
+            .capabilities()
+            .can_handle_variable_communication_step_size
+        {
+            self.options.held_input_substeps.max(1)
+        } else {
+            1
+        };
+        for j in 0..k {
+            let (a, b) = (j as f64 / k as f64, (j + 1) as f64 / k as f64);
+            unit.set_reals(&inputs.vrs, &along(0.5 * (a + b)))?;
+            unit.do_step(t + a * h, (b - a) * h)?;
+        }
+        Ok(())
+    }
+
+    /// Step unit `u` from `t` by `h` (loose coupling) with its connected inputs held at `x`.
+    fn step_held(&mut self, u: usize, t: f64, h: f64, x: &[f64]) -> Result<(), UnitError> {
+        let inputs = &self.inputs[u];
+        let unit = &mut self.system.units[u];
+        if !inputs.vrs.is_empty() {
+            let held: Vec<f64> = inputs.sources.iter().map(|&s| x[s]).collect();
+            unit.set_reals(&inputs.vrs, &held)?;
+        }
+        unit.do_step(t, h)
     }
 
     fn read_outputs(&mut self, u: usize, x: &mut [f64]) -> Result<(), UnitError> {
@@ -537,8 +660,7 @@ impl Master {
                 if k > 0 {
                     self.system.units[u].restore_state().map_err(&err)?;
                 }
-                self.set_inputs(u, &x_start, &g, h, true).map_err(&err)?;
-                self.system.units[u].do_step(t, h).map_err(&err)?;
+                self.step_coupled(u, t, h, &x_start, &g).map_err(&err)?;
                 self.read_outputs(u, &mut g).map_err(&err)?;
             }
             if let Some(bad) = g.iter().position(|v| !v.is_finite()) {
@@ -608,9 +730,7 @@ impl Master {
             } else {
                 x_start.clone()
             };
-            self.set_inputs(u, &x_start, &source, h, false)
-                .map_err(&err)?;
-            self.system.units[u].do_step(t, h).map_err(&err)?;
+            self.step_held(u, t, h, &source).map_err(&err)?;
             self.read_outputs(u, &mut x).map_err(&err)?;
         }
         if let Some(bad) = x.iter().position(|v| !v.is_finite()) {

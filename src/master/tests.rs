@@ -310,19 +310,29 @@ fn loose_coupling_shows_first_order_lag() {
     }
 }
 
+/// A unit that cannot interpolate holds the step's mean of its input, over the whole step or
+/// over sub-steps: still second order.
 #[test]
-fn strong_coupling_with_held_inputs_is_first_order() {
-    let errors: Vec<f64> = [0.01, 0.005, 0.0025]
-        .iter()
-        .map(|&h| run::<false>(options(h, Coupling::Strong, Acceleration::IqnIls), KC_TEST).0)
-        .collect();
-    let orders = observed_order(&errors);
-    eprintln!(
-        "strong, held inputs: errors {}, orders {orders:.3?}",
-        sci(&errors)
-    );
-    for p in orders {
-        assert!((p - 1.0).abs() < 0.15, "order {p}");
+fn strong_coupling_with_held_inputs_is_second_order() {
+    for substeps in [1, 4] {
+        let errors: Vec<f64> = [0.04, 0.02, 0.01]
+            .iter()
+            .map(|&h| {
+                let o = MasterOptions {
+                    held_input_substeps: substeps,
+                    ..options(h, Coupling::Strong, Acceleration::IqnIls)
+                };
+                run::<false>(o, KC_TEST).0
+            })
+            .collect();
+        let orders = observed_order(&errors);
+        eprintln!(
+            "strong, held inputs, {substeps} sub-steps: errors {}, orders {orders:.3?}",
+            sci(&errors)
+        );
+        for p in orders {
+            assert!((p - 2.0).abs() < 0.15, "{substeps} sub-steps: order {p}");
+        }
     }
 }
 
@@ -444,6 +454,13 @@ fn a_unit_that_cannot_roll_back_falls_back_to_gauss_seidel_with_a_warning() {
     assert_eq!(summary.coupling, Coupling::GaussSeidel);
     assert!(
         summary.warnings[0].contains("\"b\" cannot roll back"),
+        "{:?}",
+        summary.warnings
+    );
+    assert!(
+        summary.warnings[1].contains(
+            "component \"b\" cannot roll back, so the components are initialized once in their listed order"
+        ),
         "{:?}",
         summary.warnings
     );

@@ -639,7 +639,7 @@ fn serialized_states_of_other_formats_or_models_are_rejected() {
                 ),
             ),
             (other_model, "belongs to the model with GUID".to_string()),
-            (truncated, "malformed".to_string()),
+            (truncated, "damaged".to_string()),
             (b"not a state at all".to_vec(), "magic bytes".to_string()),
             (vec![1, 2, 3], "3 bytes, too short".to_string()),
         ];
@@ -657,7 +657,54 @@ fn serialized_states_of_other_formats_or_models_are_rejected() {
             h.assert_last_error(&needle);
             fmi2FreeInstance(c);
         }
+        // Any one damaged byte, anywhere, is refused (CRC-32 finds every burst of 32 bits).
+        let target = h.initialized();
+        for i in 0..good.len() {
+            for flip in [0x01u8, 0x80, 0xff] {
+                let mut bad = good.clone();
+                bad[i] ^= flip;
+                let mut out: fmi2FMUstate = ptr::null_mut();
+                let status = fmi2DeSerializeFMUstate(
+                    target,
+                    bad.as_ptr() as *const fmi2Byte,
+                    bad.len(),
+                    &mut out,
+                );
+                assert_eq!(status, fmi2Status::fmi2Error, "byte {i} ^ {flip:#x}");
+                assert!(out.is_null());
+            }
+        }
+        fmi2FreeInstance(target);
         fmi2FreeInstance(c);
+    }
+}
+
+/// Handles are looked up, never dereferenced: a freed, bogus or mistyped handle is an error.
+#[test]
+fn freed_bogus_and_mistyped_handles_are_errors() {
+    let h = Harness::new();
+    let c = h.initialized();
+    let bogus: fmi2Component = ptr::without_provenance_mut(0xdead_bee0);
+    unsafe {
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), fmi2Status::fmi2OK);
+        let freed = state;
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), fmi2Status::fmi2OK);
+        for s in [freed, bogus, c] {
+            assert_eq!(fmi2SetFMUstate(c, s), fmi2Status::fmi2Error);
+            h.assert_last_error("does not point to a live FMU state");
+        }
+        let mut again = freed;
+        assert_eq!(fmi2FreeFMUstate(c, &mut again), fmi2Status::fmi2Error);
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), fmi2Status::fmi2OK);
+        fmi2FreeInstance(c);
+        // The instance's states went with it.
+        for dead in [c, bogus, state] {
+            assert_eq!(fmi2DoStep(dead, 0.0, 0.1, FMI2_TRUE), fmi2Status::fmi2Error);
+            assert_eq!(fmi2SetFMUstate(dead, state), fmi2Status::fmi2Error);
+            fmi2FreeInstance(dead);
+        }
     }
 }
 

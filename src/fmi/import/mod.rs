@@ -13,6 +13,7 @@
 
 pub mod description;
 pub mod library;
+pub mod unpack;
 
 pub use description::{CoSimCapabilities, ModelDescription, ScalarVariable, VariableKind};
 pub use library::LoadError;
@@ -61,7 +62,7 @@ pub enum ImportError {
     #[error(transparent)]
     Load(#[from] LoadError),
     /// An fmi2 function returned fmi2Discard, fmi2Error, fmi2Fatal or fmi2Pending.
-    #[error("{instance}: {function} returned {}{}", status_name(*status), message.as_ref().map(|m| format!(": {m}")).unwrap_or_default())]
+    #[error("{}", describe_call(instance, function, *status, message.as_deref()))]
     Call {
         /// Instance name.
         instance: String,
@@ -87,6 +88,30 @@ impl ImportError {
     pub fn is_discard(&self) -> bool {
         matches!(self, ImportError::Call { status, .. } if *status == library::FMI2_DISCARD)
     }
+}
+
+/// "instance: function returned status: message", the message without the instance and
+/// function names an FMU may already have put in front of it (so each is said once).
+fn describe_call(
+    instance: &str,
+    function: &str,
+    status: Fmi2Status,
+    message: Option<&str>,
+) -> String {
+    let mut text = format!("{instance}: {function} returned {}", status_name(status));
+    if let Some(mut m) = message.map(str::trim) {
+        while let Some(rest) = [instance, function]
+            .iter()
+            .find_map(|p| m.strip_prefix(p).and_then(|r| r.strip_prefix(": ")))
+        {
+            m = rest.trim_start();
+        }
+        if !m.is_empty() {
+            text.push_str(": ");
+            text.push_str(m);
+        }
+    }
+    text
 }
 
 /// The FMI name of a status code.
@@ -123,16 +148,13 @@ impl Fmu {
             path: path.to_path_buf(),
             reason: e.to_string(),
         })?;
-        let unpacked = tempfile::Builder::new()
-            .prefix("uvlm-fmu-import-")
-            .tempdir()
-            .map_err(io)?;
-        archive
-            .extract(unpacked.path())
-            .map_err(|e| ImportError::Archive {
-                path: path.to_path_buf(),
-                reason: e.to_string(),
-            })?;
+        let archive_error = |reason: String| ImportError::Archive {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let limit = unpack::max_extracted_bytes().map_err(archive_error)?;
+        let unpacked = unpack::new_folder().map_err(io)?;
+        unpack::extract(&mut archive, unpacked.path(), limit).map_err(archive_error)?;
         let md_path = unpacked.path().join("modelDescription.xml");
         let text = std::fs::read_to_string(&md_path).map_err(|_| ImportError::MissingEntry {
             path: path.to_path_buf(),
@@ -145,7 +167,8 @@ impl Fmu {
             description.co_simulation.model_identifier
         );
         let binary = unpacked.path().join(&entry);
-        if !binary.is_file() {
+        // A regular file, not a link (extraction writes none; this also guards the folder).
+        if !std::fs::symlink_metadata(&binary).is_ok_and(|m| m.is_file()) {
             return Err(ImportError::MissingEntry {
                 path: path.to_path_buf(),
                 entry,
