@@ -293,7 +293,7 @@ fn declared_outputs_are_recorded_and_errors_say_each_thing_once() {
     let (dir, ssd) = example_system(
         EXAMPLE,
         &[(
-            r#"name="U"><ssv:Real value="25"/>"#,
+            r#"name="U"><ssv:Real value="28"/>"#,
             r#"name="U"><ssv:Real value="-3"/>"#,
         )],
     );
