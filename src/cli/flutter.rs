@@ -73,6 +73,10 @@ pub struct Args {
     /// Output folder (table, plots, VTK series).
     #[arg(long, default_value = "flutter_out")]
     out: PathBuf,
+    /// Print the search's result as one JSON object on stdout (boundary, critical speed and
+    /// frequency, bracket, every evaluated point) instead of the table.
+    #[arg(long, conflicts_with = "history_at")]
+    json: bool,
 }
 
 impl Args {
@@ -162,19 +166,23 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             })?;
             history(&case, speed, args)
         }
-        None => search(&case, &args.out),
+        None => search(&case, &args.out, args.json),
     }
 }
 
-fn search(case: &AeroelasticCase, out: &Path) -> anyhow::Result<()> {
-    println!(
-        "flutter search: {} ({} threads), {:.2} s per run",
-        case.name,
-        rayon::current_num_threads(),
-        case.run.duration_s
-    );
+fn search(case: &AeroelasticCase, out: &Path, json: bool) -> anyhow::Result<()> {
+    if !json {
+        println!(
+            "flutter search: {} ({} threads), {:.2} s per run",
+            case.name,
+            rayon::current_num_threads(),
+            case.run.duration_s
+        );
+    }
     let result = case.flutter_search()?;
-    print_table(&result);
+    if !json {
+        print_table(&result);
+    }
     let table = out.join("flutter_sweep.csv");
     let mut csv = CsvWriter::create(
         &table,
@@ -204,9 +212,48 @@ fn search(case: &AeroelasticCase, out: &Path) -> anyhow::Result<()> {
             frequency_axis: "frequency omega (rad/s)".into(),
         },
     )?;
-    println!("wrote {} and {}", table.display(), plot.display());
-    print_references(case, &result)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&result_json(case, &result))?);
+    } else {
+        println!("wrote {} and {}", table.display(), plot.display());
+        print_references(case, &result)?;
+    }
     Ok(())
+}
+
+/// The search's result as JSON: `boundary` is `found`, `stable_throughout` or
+/// `unstable_from_start`; the critical speed (m/s), frequency (rad/s) and bracket are null
+/// unless it was found.
+fn result_json(case: &AeroelasticCase, result: &FlutterResult) -> serde_json::Value {
+    let (boundary, critical, bracket) = match result.boundary {
+        Boundary::Found {
+            speed,
+            frequency_rad_s,
+            bracket,
+        } => ("found", Some((speed, frequency_rad_s)), Some(bracket)),
+        Boundary::StableThroughout => ("stable_throughout", None, None),
+        Boundary::UnstableFromStart => ("unstable_from_start", None, None),
+    };
+    let points: Vec<serde_json::Value> = result
+        .points
+        .iter()
+        .map(|p| {
+            serde_json::json!({
+                "speed_m_s": p.speed,
+                "growth_rate_1_s": p.stability.growth_rate_per_s,
+                "frequency_rad_s": p.stability.frequency_rad_s,
+                "from_sweep": p.from_sweep,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "case": case.name,
+        "boundary": boundary,
+        "critical_speed_m_s": critical.map(|c| c.0),
+        "critical_frequency_rad_s": critical.map(|c| c.1),
+        "bracket_m_s": bracket.map(|b| [b.0, b.1]),
+        "points": points,
+    })
 }
 
 fn print_table(result: &FlutterResult) {
