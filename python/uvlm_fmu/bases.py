@@ -104,7 +104,8 @@ def _coerce(name: str, kind: str, value, where: str):
         "string": isinstance(value, str),
     }[kind]
     if not ok:
-        raise BaseError(f"parameter '{name}' takes a {kind} ({where}), not {value!r}")
+        article = "an" if kind == "integer" else "a"
+        raise BaseError(f"parameter '{name}' takes {article} {kind} ({where}), not {value!r}")
     if kind == "real":
         if not math.isfinite(value):
             raise BaseError(f"parameter '{name}' takes a finite real, not {value!r}")

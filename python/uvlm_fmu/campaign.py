@@ -28,6 +28,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from pathlib import Path
 
 from .runner import RunTask, execute, read_row
@@ -214,7 +215,7 @@ def plot_headline(campaign: Campaign, frame, path: Path) -> Path | None:
     ok = ok[ok[y].notna()]
     if ok.empty:
         return None
-    others = [p for p in campaign.varied if p != x]
+    others = [p for p in campaign.varied if p != x and frame[p].nunique(dropna=False) > 1]
     fig, ax = plt.subplots(figsize=(7, 4.5))
     groups = ok.groupby(others, sort=False, dropna=False) if others else [((), ok)]
     for key, group in groups:
@@ -246,6 +247,9 @@ def _connect(args):
             return Client(args.scheduler, timeout=f"{args.connect_timeout}s"), None
         except (OSError, TimeoutError, ValueError) as e:
             raise SetupError(f"cannot reach the Dask scheduler at {args.scheduler}: {e}".splitlines()[0]) from None
+    # Two LocalClusters on one machine both ask for the scheduler's HTTP port; the second takes
+    # another one, which is worth no warning here.
+    warnings.filterwarnings("ignore", message="Port .* is already in use")
     cluster = LocalCluster(
         n_workers=args.local,
         threads_per_worker=1,

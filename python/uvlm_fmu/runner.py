@@ -31,6 +31,7 @@ from pathlib import Path
 from .bases import Base, BaseError
 
 ROW_FILE = "row.json"
+ERROR_PREFIX = "uvlm-fmu: error:"
 
 
 @dataclass(frozen=True)
@@ -69,11 +70,12 @@ else:
 
 
 def _error_line(stderr: str, returncode: int) -> str:
-    """The command's error message: its last ``Error:`` line, else its last line of stderr."""
-    lines = [l.strip() for l in stderr.splitlines() if l.strip()]
+    """The command's error message: its ``uvlm-fmu: error:`` line (the chain of causes on one
+    line), else its last line of stderr, else how it ended."""
+    lines = [line.strip() for line in stderr.splitlines() if line.strip()]
     for line in reversed(lines):
-        if line.startswith("Error:"):
-            return line[len("Error:") :].strip()
+        if line.startswith(ERROR_PREFIX):
+            return line[len(ERROR_PREFIX) :].strip()
     if returncode < 0:
         return f"killed by signal {signal.Signals(-returncode).name}"
     return lines[-1] if lines else f"exit status {returncode}"

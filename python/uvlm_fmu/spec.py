@@ -166,7 +166,8 @@ def load_campaign(path: str | Path) -> Campaign:
 
     plot = raw.get("plot", {})
     _check_keys(plot, _PLOT_KEYS, f"{where} [plot]")
-    plot_x = plot.get("x", varied[-1] if axes else varied[0])
+    swept = [name for name, values in axes.items() if len(values) > 1]
+    plot_x = plot.get("x", swept[0] if swept else varied[0])
     if plot_x not in varied:
         raise CampaignError(f"{where}: [plot] x = '{plot_x}' is not a varied parameter ({', '.join(varied)})")
     plot_y = plot.get("y", base.headline)
@@ -229,7 +230,10 @@ def _values(name: str, spec, where: str) -> list:
     if not _is_number(step) or step == 0 or (hi - lo) * step < 0:
         raise CampaignError(f"{where}: range of '{name}' is empty (from {lo} to {hi} by step {step})")
     count = math.floor((hi - lo) / step * (1 + 1e-12)) + 1
-    return [lo + i * step for i in range(count)]
+    values = [lo + i * step for i in range(count)]
+    if abs(values[-1] - hi) <= 1e-9 * abs(step):
+        values[-1] = hi  # the end point itself, not the sum's rounding of it
+    return values
 
 
 def _integral(values) -> bool:
