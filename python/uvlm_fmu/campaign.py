@@ -156,6 +156,9 @@ def execute_all(campaign: Campaign, tasks: list[RunTask], client, progress_bar: 
                 row = future.result()
             else:
                 row = _failed_row(task, future.exception())
+            # Once its row is here, the result need not outlive its worker: released, a lost
+            # result is not recomputed.
+            future.release()
             rows.append(row)
             if not progress_bar:
                 print(f"[{len(rows):>{len(str(len(tasks)))}}/{len(tasks)}] {task.run_id} {_describe(row, campaign.plot_y)}", flush=True)

@@ -87,8 +87,14 @@ def execute(task: RunTask) -> dict:
     A command that fails, times out or prints output that cannot be read gives a row with
     ``status = "failed"`` and the error message; the row is returned, not raised, since running
     the same command again would fail the same way.
+
+    A run whose folder already holds an ok row is not run again: its row is returned. That is
+    what happens when Dask recomputes a finished task whose result was lost with its worker.
     """
     folder = task.folder
+    stored = read_row(folder)
+    if stored is not None and stored.get("status") == "ok":
+        return stored
     folder.mkdir(parents=True, exist_ok=True)
     out = folder / "output"
     shutil.rmtree(out, ignore_errors=True)
