@@ -213,7 +213,10 @@ fn search(case: &AeroelasticCase, out: &Path, json: bool) -> anyhow::Result<()> 
         },
     )?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&result_json(case, &result))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&result_json(case, &result))?
+        );
     } else {
         println!("wrote {} and {}", table.display(), plot.display());
         print_references(case, &result)?;
