@@ -172,7 +172,8 @@ def collect(campaign: Campaign, out: Path, rows: list[dict]):
     """The campaign's table (one row per run, campaign order) from ``rows`` and the run folders.
 
     A run's row comes from its folder when it has one (what its last attempt wrote), else from
-    ``rows`` (a task Dask gave up on); a run with neither is left out.
+    ``rows`` (a task Dask gave up on); a run with neither is left out. Index and label are the
+    campaign file's.
     """
     import pandas as pd
 
@@ -181,7 +182,8 @@ def collect(campaign: Campaign, out: Path, rows: list[dict]):
     for run in campaign.runs:
         row = read_row(out / "runs" / run.run_id) or given.get(run.run_id)
         if row is not None:
-            table.append(row)
+            # The campaign file names the run now: its label and place may have changed since.
+            table.append({**row, "index": run.index, "label": run.label})
     frame = pd.DataFrame(table)
     if not frame.empty:
         frame = frame.sort_values("index", kind="stable").reset_index(drop=True)
@@ -295,12 +297,12 @@ def main(argv: list[str] | None = None) -> int:
         binary = find_binary(args.binary)
         if args.out.exists() and not args.out.is_dir():
             raise SetupError(f"--out {args.out} exists and is not a folder")
-        args.out.mkdir(parents=True, exist_ok=True)
         todo, done = plan(campaign, args.out, binary)
         client, cluster = _connect(args) if todo else (None, None)
     except (CampaignError, SetupError) as e:
         print(f"{prog}: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    args.out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(args.file, args.out / "campaign.toml")
 
     # The SLURM time limit and `kill` send SIGTERM: stop the same way as on Ctrl-C.

@@ -261,7 +261,7 @@ def test_bad_campaign_files_stop_before_any_run(tmp_path, repo, parameters, mess
     done = campaign(path, "--out", tmp_path / "out", timeout=60)
     assert done.returncode == EXIT_BAD_INPUT
     assert done.stderr.count("\n") == 1 and message in done.stderr, done.stderr
-    assert not (tmp_path / "out" / "runs").exists()
+    assert not (tmp_path / "out").exists()
 
 
 def test_unknown_case_key_and_unreachable_scheduler(tmp_path, repo):
@@ -278,7 +278,7 @@ def test_unknown_case_key_and_unreachable_scheduler(tmp_path, repo):
     assert done.returncode == EXIT_BAD_INPUT
     assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in done.stderr
     assert done.stderr.count("\n") == 1, done.stderr
-    assert not (tmp_path / "out" / "runs").exists()
+    assert not (tmp_path / "out").exists()
 
 
 def test_ranges_and_combinations(tmp_path, repo):
