@@ -151,19 +151,18 @@ class FlutterCase(Base):
                         f"unknown parameter '{name}': {self.path.name} has no '{part}' in {here} (it has {known})"
                     )
                 key = part
-            elif isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            elif isinstance(node, list):
+                if not (part.isdigit() and int(part) < len(node)):
+                    raise BaseError(
+                        f"unknown parameter '{name}': {here} in {self.path.name} is a list of "
+                        f"{len(node)}, index it by 0..{len(node) - 1}"
+                    )
                 key = int(part)
             else:
-                raise BaseError(
-                    f"unknown parameter '{name}': {here} in {self.path.name} is a list of {len(node)}, "
-                    f"index it by 0..{len(node) - 1}"
-                    if isinstance(node, list)
-                    else f"unknown parameter '{name}': {here} in {self.path.name} is a value, not a table"
-                )
+                raise BaseError(f"unknown parameter '{name}': {here} in {self.path.name} is a value, not a table")
             if i == len(parts) - 1:
                 return node, key
             node, walked = node[key], walked + [part]
-        raise BaseError(f"unknown parameter '{name}'")
 
     def _kind(self, name: str) -> str:
         node, key = self._locate(self.case, name)

@@ -146,8 +146,10 @@ def execute_all(campaign: Campaign, tasks: list[RunTask], client, progress_bar: 
         client.submit(execute, task, key=f"uvlm-run-{task.run_id}", retries=TASK_RETRIES, pure=False): task
         for task in tasks
     }
+    bar = None
     if progress_bar:
-        threading.Thread(target=progress, args=(list(futures),), kwargs={"multi": False}, daemon=True).start()
+        bar = threading.Thread(target=progress, args=(list(futures),), kwargs={"multi": False}, daemon=True)
+        bar.start()
     rows = []
     try:
         for future in as_completed(futures):
@@ -165,6 +167,11 @@ def execute_all(campaign: Campaign, tasks: list[RunTask], client, progress_bar: 
     except KeyboardInterrupt:
         client.cancel(list(futures), force=True)
         raise
+    if bar is not None:
+        bar.join(timeout=10)  # it ends with the last task; then the client may close
+        for row in rows:
+            if row["status"] != "ok":
+                print(f"{row['run_id']} {_describe(row, campaign.plot_y)}")
     return rows
 
 
@@ -303,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prog}: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
     args.out.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(args.file, args.out / "campaign.toml")
+    shutil.copyfile(campaign.path, args.out / "campaign.toml")
 
     # The SLURM time limit and `kill` send SIGTERM: stop the same way as on Ctrl-C.
     signal.signal(signal.SIGTERM, signal.default_int_handler)
