@@ -318,6 +318,14 @@ class SsdSystem(Base):
         tree = copy.deepcopy(self.tree)
         root = tree.getroot()
         components = {c.get("name"): c for c in root.iter(f"{{{_NS['ssd']}}}Component")}
+        for name, value in parameters.items():
+            component, _, variable = name.partition(".")
+            kind = self._kind(name)
+            element = self._inline(components[component], variable)
+            if element is None:
+                element = self._new_binding(components[component], variable, kind)
+            element.set("value", _ssv_text(value))
+        # After the values: a String value naming a file next to the base is one too.
         base_dir = self.path.parent.resolve()
         for element in root.iter():
             source = element.get("source")
@@ -330,13 +338,6 @@ class SsdSystem(Base):
             text = value.get("value", "")
             if text and not Path(text).is_absolute() and (base_dir / text).is_file():
                 value.set("value", str((base_dir / text).resolve()))
-        for name, value in parameters.items():
-            component, _, variable = name.partition(".")
-            kind = self._kind(name)
-            element = self._inline(components[component], variable)
-            if element is None:
-                element = self._new_binding(components[component], variable, kind)
-            element.set("value", _ssv_text(value))
         variant = folder / "system.ssd"
         tree.write(variant, encoding="UTF-8", xml_declaration=True)
         return variant

@@ -297,3 +297,31 @@ def test_ranges_and_combinations(tmp_path, repo):
     assert spec.runs[22].parameters["structure.m"] == 200.0 and isinstance(spec.runs[22].parameters["structure.m"], float)
     assert len({r.run_id for r in spec.runs}) == len(spec.runs)
     assert spec.plot_x == "aero.U" and spec.plot_y == "max_abs(structure.q[1])"
+
+
+def test_variants_carry_the_values_and_absolute_references(tmp_path, repo, fmu_dir):
+    """A run's copy of the base holds its values with the base's relative files made absolute:
+    the FMUs and the mode-set file of an .ssd, the mode set of a case file; a parameter only the
+    FMU declares is added to the component's bindings."""
+    from xml.etree import ElementTree as ET
+
+    from uvlm_fmu.bases import FlutterCase, SsdSystem
+
+    system = SsdSystem(repo / "examples" / "elastic_wing.ssd", [])
+    variant = system.write_variant({"aero.U": 120.0, "structure.modeset_file": "goland_modes.json"}, tmp_path)
+    root = ET.parse(variant).getroot()
+    sources = [c.get("source") for c in root.iter("{http://ssp-standard.org/SSP1/SystemStructureDescription}Component")]
+    assert sources and all(Path(s).is_absolute() and Path(s).is_file() for s in sources)
+    values = {p.get("name"): next(iter(p)).get("value") for p in root.iter("{http://ssp-standard.org/SSP1/SystemStructureParameterValues}Parameter")}
+    assert values["U"] == "120.0"
+    assert values["modeset_file"] == str(repo / "examples" / "goland_modes.json")
+
+    case = json.loads((repo / "examples" / "cases" / "goland.json").read_text())
+    case["structure"] = {"kind": "mode_set", "path": "../goland_modes.json"}
+    (tmp_path / "cases").mkdir()
+    (tmp_path / "cases" / "modal.json").write_text(json.dumps(case))
+    (tmp_path / "goland_modes.json").write_text((repo / "examples" / "goland_modes.json").read_text())
+    flutter = FlutterCase(tmp_path / "cases" / "modal.json", [])
+    written = json.loads(flutter.write_variant({"aero.density_kg_m3": 0.5}, tmp_path).read_text())
+    assert written["aero"]["density_kg_m3"] == 0.5
+    assert written["structure"]["path"] == str((tmp_path / "goland_modes.json").resolve())
