@@ -112,7 +112,7 @@ def _failed_row(task: RunTask, error: BaseException) -> dict:
     from distributed import KilledWorker
 
     if isinstance(error, KilledWorker):
-        message = f"its worker died {ALLOWED_WORKER_DEATHS + 1} times (KilledWorker)"
+        message = f"its worker died every time it ran, too often for the scheduler (KilledWorker: {error})"
     else:
         message = f"{type(error).__name__}: {error}"
     return {
@@ -178,16 +178,16 @@ def execute_all(campaign: Campaign, tasks: list[RunTask], client, progress_bar: 
 def collect(campaign: Campaign, out: Path, rows: list[dict]):
     """The campaign's table (one row per run, campaign order) from ``rows`` and the run folders.
 
-    A run's row comes from its folder when it has one (what its last attempt wrote), else from
-    ``rows`` (a task Dask gave up on); a run with neither is left out. Index and label are the
-    campaign file's.
+    A run's row is the one this session's task returned (a Dask failure's included), else the
+    one in its folder (an earlier session's); a run with neither is left out. Index and label
+    are the campaign file's.
     """
     import pandas as pd
 
     given = {r["run_id"]: r for r in rows}
     table = []
     for run in campaign.runs:
-        row = read_row(out / "runs" / run.run_id) or given.get(run.run_id)
+        row = given.get(run.run_id) or read_row(out / "runs" / run.run_id)
         if row is not None:
             # The campaign file names the run now: its label and place may have changed since.
             table.append({**row, "index": run.index, "label": run.label})
@@ -262,13 +262,19 @@ def _connect(args):
     # Two LocalClusters on one machine both ask for the scheduler's HTTP port; the second takes
     # another one, which is worth no warning here.
     warnings.filterwarnings("ignore", message="Port .* is already in use")
-    cluster = LocalCluster(
-        n_workers=args.local,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
+    # Ctrl-C in a terminal signals the whole process group: the workers start with SIGINT
+    # ignored, so that only this process stops them (cancelling their runs, closing the cluster).
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(
+            n_workers=args.local,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    finally:
+        signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
 
 

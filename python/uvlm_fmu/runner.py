@@ -10,8 +10,9 @@ The run's folder ``DIR/runs/<run_id>/`` holds:
 - ``row.json``: the summary row, written last and atomically. A run counts as done when this file
   says ``"status": "ok"``; a rerun of the campaign skips it.
 
-The command runs in its own process, which the kernel kills if the worker process dies
-(``PR_SET_PDEATHSIG``), so the retry of a lost run never races a leftover of its first attempt.
+The command runs in its own process and session, which the kernel kills if the worker process
+dies (``PR_SET_PDEATHSIG``), so the retry of a lost run never races a leftover of its first
+attempt, and a Ctrl-C meant for the campaign does not fail the runs in flight.
 """
 
 from __future__ import annotations
@@ -126,6 +127,7 @@ def execute(task: RunTask) -> dict:
             text=True,
             timeout=task.timeout_s,
             preexec_fn=_die_with_parent,
+            start_new_session=True,  # a terminal's Ctrl-C is for the campaign, not each run
         )
         (folder / "stdout.txt").write_text(done.stdout)
         (folder / "stderr.txt").write_text(done.stderr)
