@@ -58,12 +58,14 @@ def campaign(*args, timeout=240):
 
 
 def start_campaign(*args):
-    """Start ``python -m uvlm_fmu.campaign ARGS`` in the background."""
+    """Start ``python -m uvlm_fmu.campaign ARGS`` in the background, in its own process group
+    (as a terminal's foreground job)."""
     return subprocess.Popen(
         [sys.executable, "-m", "uvlm_fmu.campaign", *map(str, args)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        process_group=0,
     )
 
 
@@ -151,18 +153,24 @@ def test_killed_worker_is_retried_once(tmp_path, repo, fmu_dir):
     assert sum(r["attempts"] for r in rows.values()) == 9, "a run other than the killed one ran twice"
 
 
-def test_interrupted_campaign_resumes_with_the_missing_runs(tmp_path, repo, fmu_dir):
-    """SIGINT in the middle (as Ctrl-C, or SIGTERM at a cluster's time limit) leaves the finished
-    rows; the same command again runs only the others and leaves the finished ones untouched."""
+@pytest.mark.parametrize("interrupt", ["ctrl-c", "sigterm"])
+def test_interrupted_campaign_resumes_with_the_missing_runs(tmp_path, repo, fmu_dir, interrupt):
+    """Ctrl-C (SIGINT to the whole process group: campaign, workers, runs) or SIGTERM to the
+    campaign (a batch system's time limit) in the middle leaves the finished rows, none failed;
+    the same command again runs only the others and leaves the finished ones untouched."""
     path = campaign_file(tmp_path, repo, stop=0.6)
     out = tmp_path / "out"
-    proc = start_campaign(path, "--out", out, "--local", 1)
+    proc = start_campaign(path, "--out", out, "--local", 2)
     wait_for(lambda: len(list(out.glob("runs/*/row.json"))) >= 3, 120, "three finished runs")
-    proc.send_signal(signal.SIGINT)
+    if interrupt == "ctrl-c":
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        proc.send_signal(signal.SIGTERM)
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == EXIT_INTERRUPTED, stderr
+    assert "Traceback" not in stderr, stderr
     first = rows_by_id(out)
-    assert 3 <= len(first) < 8 and all(r["status"] == "ok" for r in first.values())
+    assert 3 <= len(first) < 8 and all(r["status"] == "ok" for r in first.values()), first
     stamps = {i: (out / "runs" / i / "row.json").stat().st_mtime_ns for i in first}
 
     again = campaign(path, "--out", out, "--local", 2)
