@@ -128,6 +128,22 @@ class FlutterCase(Base):
         "points",
     ]
 
+    # The command's options that override a value of the case file: the value's path, as a
+    # regular expression.
+    OVERRIDES = {
+        "--chordwise": r"aero\.surfaces\.\d+\.chordwise_panels",
+        "--spanwise": r"aero\.surfaces\.\d+\.spanwise_panels",
+        "--wake-rows": r"aero\.max_wake_rows",
+        "--density": r"aero\.density_kg_m3",
+        "--free-wake": r"aero\.wake",
+        "--from": r"speeds\.from_m_s",
+        "--to": r"speeds\.to_m_s",
+        "--count": r"speeds\.count",
+        "--tolerance": r"speed_tolerance_m_s",
+        "--duration": r"run\.duration_s",
+        "--time-step-factor": r"run\.time_step_factor",
+    }
+
     def __init__(self, path: Path, args: list[str]):
         super().__init__(path, args)
         try:
@@ -179,6 +195,9 @@ class FlutterCase(Base):
 
     def check_parameter(self, name: str) -> None:
         self._kind(name)
+        for option, pattern in self.OVERRIDES.items():
+            if re.fullmatch(pattern, name) and any(a.split("=")[0] == option for a in self.args):
+                raise BaseError(f"parameter '{name}' is also set by {option} in args, which would override it in every run")
 
     def coerce(self, name: str, value):
         node, key = self._locate(self.case, name)

@@ -281,6 +281,13 @@ def test_unknown_case_key_and_unreachable_scheduler(tmp_path, repo):
     assert "unknown parameter 'aero.density': goland.json has no 'density' in aero" in done.stderr
     assert done.stderr.count("\n") == 1
 
+    path.write_text(
+        f'[base]\nflutter = "{repo / "examples" / "cases" / "goland.json"}"\nargs = ["--chordwise", "2"]\n'
+        '[parameters]\n"aero.surfaces.0.chordwise_panels" = [3, 4]\n'
+    )
+    with pytest.raises(CampaignError, match="also set by --chordwise in args"):
+        load_campaign(path)
+
     path = campaign_file(tmp_path, repo)
     done = campaign(path, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9", "--connect-timeout", "2", timeout=60)
     assert done.returncode == EXIT_BAD_INPUT
