@@ -97,6 +97,10 @@ def _check_workers(client, binary: str) -> int:
 
         return os.access(path, os.X_OK)
 
+    if not client.scheduler_info()["workers"]:
+        # A batch system's workers start when their jobs do.
+        print("waiting for the first Dask worker to join the scheduler", flush=True)
+        client.wait_for_workers(1)
     try:
         answers = client.run(probe)
     except Exception as e:  # noqa: BLE001  (whatever the worker raised, as one line)
@@ -328,7 +332,7 @@ def main(argv: list[str] | None = None) -> int:
             workers = _check_workers(client, binary)
             print(
                 f"{campaign.name}: {len(campaign.runs)} runs, {len(done)} already done, "
-                f"running {len(todo)} on {workers} workers ({client.scheduler.address})",
+                f"running {len(todo)} on {workers} worker{'s' if workers != 1 else ''} ({client.scheduler.address})",
                 flush=True,
             )
             rows = execute_all(campaign, todo, client, progress_bar=sys.stdout.isatty())
