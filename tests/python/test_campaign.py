@@ -340,3 +340,11 @@ def test_variants_carry_the_values_and_absolute_references(tmp_path, repo, fmu_d
     written = json.loads(flutter.write_variant({"aero.density_kg_m3": 0.5}, tmp_path).read_text())
     assert written["aero"]["density_kg_m3"] == 0.5
     assert written["structure"]["path"] == str((tmp_path / "goland_modes.json").resolve())
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in (Path(__file__).resolve().parents[2] / "examples" / "campaigns").glob("*.toml")))
+def test_example_campaigns_are_valid(repo, name):
+    """The shipped campaigns name existing parameters of their bases (running them is the
+    user's two minutes, docs/campaigns.md)."""
+    spec = load_campaign(repo / "examples" / "campaigns" / name)
+    assert len(spec.runs) >= 12 and spec.plot_y in spec.base.figures()
