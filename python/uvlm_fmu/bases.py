@@ -319,6 +319,11 @@ class SsdSystem(Base):
         bound = self._inline(self.components[component], variable)
         if bound is not None:
             return _SSV_TYPES[bound.tag.split("}")[1]]
+        if self.components[component].find("ssd:ParameterBindings/ssd:ParameterBinding[@source]", _NS) is not None:
+            raise BaseError(
+                f"parameter '{name}' is not bound inline in {self.path.name}, and component "
+                f"'{component}' reads an .ssv file, whose values a campaign does not override"
+            )
         declared = self._fmu_parameters(component)
         if variable in declared:
             return declared[variable]
