@@ -288,6 +288,14 @@ def test_unknown_case_key_and_unreachable_scheduler(tmp_path, repo):
     with pytest.raises(CampaignError, match="also set by --chordwise in args"):
         load_campaign(path)
 
+    ssd = (repo / "examples" / "rigid_wing_flutter.ssd").read_text()
+    (tmp_path / "ssv.ssd").write_text(
+        ssd.replace("<ssd:ParameterBindings>", '<ssd:ParameterBindings><ssd:ParameterBinding source="values.ssv"/>', 1)
+    )
+    path.write_text('[base]\nsimulate = "ssv.ssd"\n[parameters]\n"structure.k_alpha3" = [1.0]\n')
+    with pytest.raises(CampaignError, match="component 'structure' reads an .ssv file"):
+        load_campaign(path)
+
     path = campaign_file(tmp_path, repo)
     done = campaign(path, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9", "--connect-timeout", "2", timeout=60)
     assert done.returncode == EXIT_BAD_INPUT
