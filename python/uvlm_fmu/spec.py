@@ -16,6 +16,7 @@ A campaign file names one base (a case file for ``uvlm-fmu flutter`` or an ``.ss
     [[combinations]]                      # explicit combinations, each crossed with the above
     label = "nominal"
     "structure.beam.m_kg_per_m" = 35.71
+    # or: combinations = "mass_cases.csv" (a header of parameter names and label, a row each)
 
     [run]
     threads = 1                           # RAYON_NUM_THREADS of each run
@@ -30,6 +31,7 @@ Every problem found here is a :class:`CampaignError` with a one-line message.
 
 from __future__ import annotations
 
+import csv
 import hashlib
 import itertools
 import json
@@ -109,8 +111,10 @@ def load_campaign(path: str | Path) -> Campaign:
     axes = {name: _values(name, spec, where) for name, spec in factorial.items()}
 
     combos = raw.get("combinations", [{}])
+    if isinstance(combos, str):
+        combos = _read_combinations(path.parent / combos, where)
     if not isinstance(combos, list) or not all(isinstance(c, dict) for c in combos):
-        raise CampaignError(f"{where}: combinations must be an array of tables ([[combinations]])")
+        raise CampaignError(f"{where}: combinations must be an array of tables ([[combinations]]) or a CSV file")
     if not combos:
         raise CampaignError(f"{where}: combinations is empty")
     for i, combo in enumerate(combos):
@@ -186,6 +190,30 @@ def load_campaign(path: str | Path) -> Campaign:
         plot_x=plot_x,
         plot_y=plot_y,
     )
+
+
+def _read_combinations(path: Path, where: str) -> list[dict]:
+    """Explicit combinations from a CSV file: a header of parameter names (and optionally
+    ``label``), one combination per row; numbers become numbers, true/false booleans."""
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as e:
+        raise CampaignError(f"{where}: cannot read combinations file {path}: {e.strerror}") from None
+    for i, row in enumerate(rows):
+        if None in row or None in row.values():
+            raise CampaignError(f"{where}: {path.name} row {i + 2} does not have one value per column")
+    return [{name: text if name == "label" else _csv_value(text.strip()) for name, text in row.items()} for row in rows]
+
+
+def _csv_value(text: str):
+    """A CSV cell as the TOML value it would be: integer, real, boolean or string."""
+    for parse in (int, float):
+        try:
+            return parse(text)
+        except ValueError:
+            pass
+    return {"true": True, "false": False}.get(text, text)
 
 
 def _check_keys(table, allowed, where):

@@ -372,3 +372,18 @@ def test_a_run_that_kills_every_worker_becomes_a_failed_row(tmp_path, repo):
     assert row["status"] == "failed" and "KilledWorker" in row["error"], row
     attempts = (tmp_path / "out" / "runs" / row["run_id"] / "attempts.log").read_text().splitlines()
     assert len(attempts) == 4 and len({a.split()[2] for a in attempts}) == 4, attempts
+
+
+def test_combinations_from_a_csv_file(tmp_path, repo):
+    """`combinations = "FILE.csv"`: one combination a row, typed like the base's values."""
+    (tmp_path / "cases.csv").write_text("label,structure.m,aero.chordwise_panels\nlight,120,2\nheavy,180.5,3\n")
+    path = tmp_path / "csv.toml"
+    path.write_text(f'combinations = "cases.csv"\n[base]\nsimulate = "{repo / "examples" / "rigid_wing_flutter.ssd"}"\n[parameters]\n"aero.U" = [20.0, 24.0]\n')
+    spec = load_campaign(path)
+    assert [(r.label, r.parameters) for r in spec.runs[::2]] == [
+        ("light", {"structure.m": 120.0, "aero.chordwise_panels": 2, "aero.U": 20.0}),
+        ("heavy", {"structure.m": 180.5, "aero.chordwise_panels": 3, "aero.U": 20.0}),
+    ]
+    (tmp_path / "cases.csv").write_text("label,structure.m\nlight,120,7\n")
+    with pytest.raises(CampaignError, match="cases.csv row 2 does not have one value per column"):
+        load_campaign(path)
