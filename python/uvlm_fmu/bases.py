@@ -224,13 +224,12 @@ class FlutterCase(Base):
         except json.JSONDecodeError as e:
             raise BaseError(f"uvlm-fmu flutter --json printed no JSON ({e})") from None
         bracket = result.get("bracket_m_s") or [None, None]
-        number = lambda v: math.nan if v is None else float(v)  # noqa: E731
         return {
             "boundary": result["boundary"],
-            "critical_speed_m_s": number(result.get("critical_speed_m_s")),
-            "critical_frequency_rad_s": number(result.get("critical_frequency_rad_s")),
-            "bracket_low_m_s": number(bracket[0]),
-            "bracket_high_m_s": number(bracket[1]),
+            "critical_speed_m_s": _number(result.get("critical_speed_m_s")),
+            "critical_frequency_rad_s": _number(result.get("critical_frequency_rad_s")),
+            "bracket_low_m_s": _number(bracket[0]),
+            "bracket_high_m_s": _number(bracket[1]),
             "points": len(result.get("points", [])),
         }
 
@@ -392,8 +391,8 @@ class SsdSystem(Base):
         row = {k: summary[k] for k in self.FIGURES}
         row["steps"] = int(row["steps"])
         row["max_iterations_per_step"] = int(row["max_iterations_per_step"])
-        row["mean_iterations_per_step"] = float(row["mean_iterations_per_step"])
-        row["max_accepted_residual"] = float(row["max_accepted_residual"])
+        row["mean_iterations_per_step"] = _number(row["mean_iterations_per_step"])
+        row["max_accepted_residual"] = _number(row["max_accepted_residual"])
         with open(out / "results.csv", newline="") as f:
             reader = csv.reader(f)
             header = next(reader)
@@ -402,6 +401,11 @@ class SsdSystem(Base):
                 peaks = [max(p, abs(float(v))) for p, v in zip(peaks, line)]
         row.update({f"max_abs({h})": p for h, p in zip(header, peaks) if h != "time"})
         return row
+
+
+def _number(value) -> float:
+    """A JSON number as a float; null (a figure the run did not produce) as NaN."""
+    return math.nan if value is None else float(value)
 
 
 def _ssv_text(value) -> str:

@@ -76,9 +76,13 @@ def rows_by_id(out: Path) -> dict:
     return {r["run_id"]: r for r in table.to_dict("records")}
 
 
+def missing(value) -> bool:
+    """A figure a run did not produce: None or NaN."""
+    return value is None or (isinstance(value, float) and math.isnan(value))
+
+
 def same(a, b) -> bool:
-    """Equal to the last digit (NaN equals NaN, None equals NaN: a missing figure)."""
-    missing = lambda v: v is None or (isinstance(v, float) and math.isnan(v))  # noqa: E731
+    """Equal to the last digit (a missing figure equals a missing figure)."""
     return (missing(a) and missing(b)) or a == b
 
 
