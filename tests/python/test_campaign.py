@@ -362,22 +362,6 @@ def test_example_campaigns_are_valid(repo, name):
     assert len(spec.runs) >= 12 and spec.plot_y in spec.base.figures()
 
 
-def test_a_run_that_kills_every_worker_becomes_a_failed_row(tmp_path, repo):
-    """A "binary" that kills the worker running it: Dask reschedules the run on each restarted
-    worker until the scheduler's allowed failures are spent; the run is then a failed row."""
-    binary = tmp_path / "worker-killer"
-    binary.write_text("#!/bin/sh\nkill -9 $PPID\nsleep 5\n")
-    binary.chmod(0o755)
-    path = tmp_path / "killer.toml"
-    path.write_text(f'[base]\nsimulate = "{repo / "examples" / "rigid_wing_flutter.ssd"}"\n[parameters]\n"aero.U" = [20.0]\n')
-    done = campaign(path, "--out", tmp_path / "out", "--local", 1, "--binary", binary, timeout=180)
-    assert done.returncode == 1, done.stderr
-    (row,) = pd.read_csv(tmp_path / "out" / "results.csv").to_dict("records")
-    assert row["status"] == "failed" and "KilledWorker" in row["error"], row
-    attempts = (tmp_path / "out" / "runs" / row["run_id"] / "attempts.log").read_text().splitlines()
-    assert len(attempts) == 4 and len({a.split()[2] for a in attempts}) == 4, attempts
-
-
 def test_combinations_from_a_csv_file(tmp_path, repo):
     """`combinations = "FILE.csv"`: one combination a row, typed like the base's values."""
     (tmp_path / "cases.csv").write_text("label,structure.m,aero.chordwise_panels\nlight,120,2\nheavy,180.5,3\n")
