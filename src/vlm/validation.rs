@@ -926,34 +926,24 @@ fn unsteady_convergence() -> Result<Vec<ConvergenceRow>, VlmError> {
             sequence,
             |m, f| (lookup(m, f).1.moment_ratio[0], wagner_2, true),
         ));
-        rows.extend(sequence_rows("pitch c/4 k=0.3 |cl|", sequence, |m, f| {
-            (lookup(m, f).2.cl.norm(), theodorsen.cl.norm(), true)
-        }));
-        rows.extend(sequence_rows(
-            "pitch c/4 k=0.3 cl phase (deg)",
-            sequence,
-            |m, f| {
-                (
-                    phase(lookup(m, f).2.cl, theodorsen.cl),
-                    theodorsen.cl.arg().to_degrees(),
-                    false,
-                )
-            },
-        ));
-        rows.extend(sequence_rows("pitch c/4 k=0.3 |cm|", sequence, |m, f| {
-            (lookup(m, f).2.cm.norm(), theodorsen.cm.norm(), true)
-        }));
-        rows.extend(sequence_rows(
-            "pitch c/4 k=0.3 cm phase (deg)",
-            sequence,
-            |m, f| {
-                (
-                    phase(lookup(m, f).2.cm, theodorsen.cm),
-                    theodorsen.cm.arg().to_degrees(),
-                    false,
-                )
-            },
-        ));
+        let coefficients: [(&str, fn(&SectionResponse) -> Complex<f64>); 2] =
+            [("cl", |r| r.cl), ("cm", |r| r.cm)];
+        for (name, pick) in coefficients {
+            let reference = pick(&theodorsen);
+            rows.extend(sequence_rows(
+                &format!("pitch c/4 k=0.3 |{name}|"),
+                sequence,
+                |m, f| (pick(&lookup(m, f).2).norm(), reference.norm(), true),
+            ));
+            rows.extend(sequence_rows(
+                &format!("pitch c/4 k=0.3 {name} phase (deg)"),
+                sequence,
+                |m, f| {
+                    let computed = phase(pick(&lookup(m, f).2), reference);
+                    (computed, reference.arg().to_degrees(), false)
+                },
+            ));
+        }
     }
     Ok(rows)
 }
