@@ -926,8 +926,8 @@ fn unsteady_convergence() -> Result<Vec<ConvergenceRow>, VlmError> {
             sequence,
             |m, f| (lookup(m, f).1.moment_ratio[0], wagner_2, true),
         ));
-        let coefficients: [(&str, fn(&SectionResponse) -> Complex<f64>); 2] =
-            [("cl", |r| r.cl), ("cm", |r| r.cm)];
+        type Pick = fn(&SectionResponse) -> Complex<f64>;
+        let coefficients: [(&str, Pick); 2] = [("cl", |r| r.cl), ("cm", |r| r.cm)];
         for (name, pick) in coefficients {
             let reference = pick(&theodorsen);
             rows.extend(sequence_rows(
