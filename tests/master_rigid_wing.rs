@@ -166,15 +166,14 @@ fn the_coupled_result_converges_with_the_step_and_loose_coupling_lags() {
     for p in order(&error) {
         assert!(p > 1.5, "strong coupling converges at second order: {p}");
     }
-    // At the larger steps second-order terms still dominate the lag; the finest pairs show the
-    // first-order term taking over (measured 2.27, 1.45, 1.19).
+    // The loose lag is first order: every pair of steps (measured 0.91, 0.96, 0.98 on the
+    // converged loads of issue 10; with the old loads second-order terms dominated the larger
+    // steps).
     let lag_orders = order(&lag);
-    let last = *lag_orders.last().unwrap();
     assert!(
-        (0.7..1.4).contains(&last),
-        "the loose lag is first order at small steps: {lag_orders:?}"
+        lag_orders.iter().all(|p| (0.7..1.4).contains(p)),
+        "the loose lag is first order: {lag_orders:?}"
     );
-    assert!(lag_orders.windows(2).all(|w| w[1] < w[0]), "{lag_orders:?}");
 }
 
 const QDOT_CONNECTIONS: &str = r#"
