@@ -222,7 +222,8 @@ def test_flutter_campaign_matches_the_command(tmp_path, repo, release_binary):
     """A flutter campaign's row is what `uvlm-fmu flutter --json` gives for the same overrides:
     the parameter written into the run's copy of the case equals the command's --density."""
     path = tmp_path / "flutter.toml"
-    lattice = ["--chordwise", "2", "--spanwise", "6", "--wake-rows", "40", "--from", "120", "--to", "220", "--count", "3", "--tolerance", "4"]
+    # Three chordwise rings at least: on two the lattice's moment is too coarse for this bracket.
+    lattice = ["--chordwise", "3", "--spanwise", "6", "--wake-rows", "30", "--from", "120", "--to", "220", "--count", "3", "--tolerance", "4"]
     path.write_text(
         f"""
 [base]
