@@ -495,15 +495,16 @@ pub fn harmonic_response(case: &HarmonicCase) -> Result<SectionResponse, VlmErro
         }
     }
     let lu = normal.lu();
-    let mut fitted = [rhs_cl, rhs_cm].map(|rhs| {
-        lu.solve(&rhs)
+    let amplitude_of = |rhs: &Vector3<f64>| {
+        lu.solve(rhs)
             // x = Re(X e^{i omega t}) = X_re cos - X_im sin.
             .map(|f| Complex::new(f[1], -f[2]) / per_unit)
-    });
-    match (fitted[0].take(), fitted[1].take()) {
-        (Some(cl), Some(cm)) => Ok(SectionResponse { cl, cm }),
-        _ => Err(VlmError::Singular("harmonic fit".into())),
-    }
+            .ok_or_else(|| VlmError::Singular("harmonic fit".into()))
+    };
+    Ok(SectionResponse {
+        cl: amplitude_of(&rhs_cl)?,
+        cm: amplitude_of(&rhs_cm)?,
+    })
 }
 
 /// The harmonic cases of the suite: pitch about the quarter chord, the mid-chord and a = -0.2,
