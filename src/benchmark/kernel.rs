@@ -16,7 +16,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::vlm::kernel::{add_grid_induced_velocity, add_induced_velocity, VortexGrid};
+use crate::vlm::kernel::{
+    add_grid_induced_velocity, add_grid_induced_velocity_in, add_induced_velocity, Precision,
+    VortexGrid,
+};
 
 /// Rows of vortex rings in the benchmark sheet.
 const SHEET_ROWS: usize = 64;
@@ -37,6 +40,9 @@ const MIN_SAMPLE_S: f64 = 0.25;
 pub enum KernelPath {
     /// Node-sharing grid kernel: one square root per node, shared by the segments meeting there.
     Grid,
+    /// The grid kernel in single precision ([`Precision::Single`], the fast path of large free
+    /// wakes).
+    GridSingle,
     /// General list of independent segments: two square roots per segment.
     SegmentList,
 }
@@ -45,6 +51,7 @@ impl fmt::Display for KernelPath {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             KernelPath::Grid => "grid",
+            KernelPath::GridSingle => "grid, single precision",
             KernelPath::SegmentList => "segment list",
         })
     }
@@ -126,6 +133,9 @@ pub fn measure_rate(
     let mut out = vec![[0.0; 3]; points.len()];
     let sweep = |out: &mut [[f64; 3]]| match path {
         KernelPath::Grid => add_grid_induced_velocity(&grid, &points, CORE_RADIUS_M, out),
+        KernelPath::GridSingle => {
+            add_grid_induced_velocity_in(Precision::Single, &grid, &points, CORE_RADIUS_M, out)
+        }
         KernelPath::SegmentList => add_induced_velocity(&list, &points, CORE_RADIUS_M, out),
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -176,7 +186,11 @@ pub fn measure_rates(samples: usize) -> anyhow::Result<Vec<KernelRate>> {
         threads.push(all);
     }
     let mut rates = Vec::new();
-    for path in [KernelPath::Grid, KernelPath::SegmentList] {
+    for path in [
+        KernelPath::Grid,
+        KernelPath::GridSingle,
+        KernelPath::SegmentList,
+    ] {
         for &t in &threads {
             rates.push(measure_rate(path, t, samples)?);
         }

@@ -1,5 +1,6 @@
 //! The case description: lifting surfaces, flow, wake model, core radius.
 
+use super::kernel::{Precision, SINGLE_PRECISION_TOLERANCE};
 use super::VlmError;
 use serde::{Deserialize, Serialize};
 
@@ -267,6 +268,30 @@ fn default_wake_tolerance() -> f64 {
 }
 
 impl UvlmConfig {
+    /// The arithmetic of the step's Biot-Savart sums: single precision for a free wake whose
+    /// `wake_tolerance` is at least [`SINGLE_PRECISION_TOLERANCE`] (unless `wake_summation` is
+    /// [`WakeSummation::Direct`], the exact reference), double precision otherwise. A prescribed
+    /// wake's sums grow only linearly with the steps and stay exact.
+    pub fn summation_precision(&self) -> Precision {
+        let fast = self.wake == WakeModel::Free
+            && self.wake_summation != WakeSummation::Direct
+            && self.wake_tolerance >= SINGLE_PRECISION_TOLERANCE;
+        if fast {
+            Precision::Single
+        } else {
+            Precision::Double
+        }
+    }
+
+    /// This configuration with every Biot-Savart sum exact ([`WakeSummation::Direct`], double
+    /// precision): for derivatives by differences, which an approximate sum would spoil.
+    pub fn with_exact_sums(&self) -> UvlmConfig {
+        UvlmConfig {
+            wake_summation: WakeSummation::Direct,
+            ..self.clone()
+        }
+    }
+
     /// A mirrored single wing with a prescribed wake, no static angle, and a core radius of
     /// 1e-4 of its root chord.
     pub fn single_wing(surface: SurfaceSpec, freestream_m_s: f64, density_kg_m3: f64) -> Self {

@@ -283,8 +283,11 @@ pub fn add_induced_velocity_serial(
 }
 
 /// Edge slots evaluated per block: the node vectors of a block stay in L1 cache. A multiple of
-/// [`LANES`].
+/// [`GRID_PAD`].
 const BLOCK_EDGES: usize = 512;
+/// Grids pad their edge slots and node lead to whole lanes of the widest loop (single
+/// precision).
+const GRID_PAD: usize = SINGLE_LANES;
 
 /// A sheet of vortex rings stored by its nodes: a structured grid of `rows x cols` nodes whose
 /// edges are straight vortex segments, each with its net circulation (the difference of the two
@@ -316,6 +319,8 @@ pub struct VortexGrid {
     across_gamma: Vec<f64>,
     /// Squared length (m^2) of the edge k -> k + cols, zero where it carries nothing.
     across_length2: Vec<f64>,
+    /// The four edge arrays above rounded to `f32`, for [`Precision::Single`].
+    single: [Vec<f32>; 4],
 }
 
 impl VortexGrid {
@@ -345,7 +350,7 @@ impl VortexGrid {
             "one circulation per ring"
         );
         let g = |i: usize, j: usize| gamma[i * spanwise + j];
-        let slots = (rows * cols).div_ceil(LANES) * LANES;
+        let slots = (rows * cols).div_ceil(GRID_PAD) * GRID_PAD;
         let padded = slots + node_lead(cols);
         let node = |k: usize| nodes[k.min(nodes.len() - 1)];
         let mut grid = VortexGrid {
@@ -359,6 +364,7 @@ impl VortexGrid {
             along_length2: vec![0.0; slots],
             across_gamma: vec![0.0; slots],
             across_length2: vec![0.0; slots],
+            single: Default::default(),
         };
         for i in 0..rows {
             for j in 0..spanwise {
@@ -382,7 +388,21 @@ impl VortexGrid {
                 grid.across_length2[k] = carrying_length2(nodes, k, k + cols, left - right);
             }
         }
+        grid.single = grid
+            .double_edges()
+            .map(|w| w.iter().map(|&x| x as f32).collect());
         grid
+    }
+
+    /// The edge arrays: along-row circulation and squared length, across-row circulation and
+    /// squared length.
+    fn double_edges(&self) -> [&[f64]; 4] {
+        [
+            &self.along_gamma,
+            &self.along_length2,
+            &self.across_gamma,
+            &self.across_length2,
+        ]
     }
 
     /// Node rows.
@@ -404,10 +424,18 @@ impl VortexGrid {
     /// image edge carries the opposite circulation.
     pub fn mirror_image(&self) -> VortexGrid {
         let negated = |v: &[f64]| v.iter().map(|g| -g).collect();
+        let [along_gamma, along_length2, across_gamma, across_length2] = &self.single;
+        let negated_single = |v: &[f32]| v.iter().map(|g| -g).collect();
         VortexGrid {
             y: negated(&self.y),
             along_gamma: negated(&self.along_gamma),
             across_gamma: negated(&self.across_gamma),
+            single: [
+                negated_single(along_gamma),
+                along_length2.clone(),
+                negated_single(across_gamma),
+                across_length2.clone(),
+            ],
             ..self.clone()
         }
     }
@@ -415,14 +443,8 @@ impl VortexGrid {
     /// Whether nodes `0..nodes` and edge slots `0..slots` exist in every array.
     fn holds(&self, nodes: usize, slots: usize) -> bool {
         [&self.x, &self.y, &self.z].iter().all(|w| w.len() >= nodes)
-            && [
-                &self.along_gamma,
-                &self.along_length2,
-                &self.across_gamma,
-                &self.across_length2,
-            ]
-            .iter()
-            .all(|w| w.len() >= slots)
+            && self.double_edges().iter().all(|w| w.len() >= slots)
+            && self.single.iter().all(|w| w.len() >= slots)
     }
 
     /// The edges with non-zero circulation as general segments (for the general kernel).
@@ -452,7 +474,7 @@ impl VortexGrid {
 /// across rows reaches `cols` nodes ahead) in whole lanes plus two lanes, so that every edge reads
 /// node vectors stored at least a full iteration earlier (no store-forwarding stalls).
 fn node_lead(cols: usize) -> usize {
-    cols.div_ceil(LANES) * LANES + 2 * LANES
+    cols.div_ceil(GRID_PAD) * GRID_PAD + 2 * GRID_PAD
 }
 
 /// |node b - node a|^2 (evaluated as the general kernel evaluates |r0|^2) for an edge carrying
@@ -466,36 +488,166 @@ fn carrying_length2(nodes: &[[f64; 3]], a: usize, b: usize, gamma: f64) -> f64 {
     x * x + y * y + z * z
 }
 
-/// Vectors r = P - node (m) and their lengths |r| for one block of grid nodes: per-task scratch.
-struct NodeVectors {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
-    length: Vec<f64>,
+/// A floating-point type the grid loop runs in. `f64` is the exact path, used by default; `f32`
+/// is the fast path of large free wakes ([`Precision::Single`]): twice the lanes per register and
+/// cheaper divisions and square roots, at a relative error of about 1e-6 of the largest speed.
+///
+/// Both evaluate the same formula; the single-precision one is arranged against cancellation
+/// (see [`Real::projection`]), and in both the vectors r = P - node are formed in `f64` before
+/// any rounding, so a wake far downstream of the origin loses nothing to its coordinates.
+trait Real:
+    Copy
+    + PartialOrd
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::AddAssign
+{
+    const ZERO: Self;
+    /// Keeps 0/0 at segment ends and on collapsed segments at an exact zero.
+    const TINY: Self;
+    /// Whether the lane sums are carried into `f64` after every block of edges (so that no
+    /// single-precision sum runs over more than [`BLOCK_EDGES`] / lanes terms).
+    const FLUSH_EACH_BLOCK: bool;
+    fn of(x: f64) -> Self;
+    fn to_f64(self) -> f64;
+    fn sqrt(self) -> Self;
+    /// self * a + b: unfused for `f64` (its bits stay those of the plain products), fused for
+    /// `f32` (one rounding, fewer instructions; `mul_add` is exact on every instruction set, so
+    /// the bits do not depend on which one runs).
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// The projection r0 . (r1/|r1| - r2/|r2|) = (|r1| + |r2|) N / (|r1| |r2| D) as (N, D),
+    /// from l12 = |r1| |r2|, r12 = r1 . r2 and c2 = |r1 x r2|^2.
+    fn projection(l12: Self, r12: Self, c2: Self) -> (Self, Self);
+    /// The grid's edge arrays in this precision (see [`VortexGrid::double_edges`]).
+    fn edges(grid: &VortexGrid) -> [&[Self]; 4];
 }
 
-impl NodeVectors {
+impl Real for f64 {
+    const ZERO: Self = 0.0;
+    const TINY: Self = TINY;
+    const FLUSH_EACH_BLOCK: bool = false;
+    #[inline(always)]
+    fn of(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        self * a + b
+    }
+    /// N = |r1| |r2| - r1 . r2, D = 1: the cancellation of a far point (r1 and r2 nearly parallel)
+    /// costs (distance / length)^2 of 1e-16, harmless at any size of wake.
+    #[inline(always)]
+    fn projection(l12: Self, r12: Self, _c2: Self) -> (Self, Self) {
+        (l12 - r12, 1.0)
+    }
+    fn edges(grid: &VortexGrid) -> [&[Self]; 4] {
+        grid.double_edges()
+    }
+}
+
+impl Real for f32 {
+    const ZERO: Self = 0.0;
+    const TINY: Self = f32::MIN_POSITIVE;
+    const FLUSH_EACH_BLOCK: bool = true;
+    #[inline(always)]
+    fn of(x: f64) -> Self {
+        x as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f32::mul_add(self, a, b)
+    }
+    /// In single precision |r1| |r2| - r1 . r2 would lose (distance / length)^2 of 6e-8, all of
+    /// it for a segment a thousand lengths away. Where r1 . r2 > 0 (the point is off the segment's
+    /// span) the Lagrange identity |r1|^2 |r2|^2 - (r1 . r2)^2 = |r1 x r2|^2 gives it without
+    /// cancellation: N = |r1 x r2|^2, D = |r1| |r2| + r1 . r2; elsewhere the difference is benign.
+    #[inline(always)]
+    fn projection(l12: Self, r12: Self, c2: Self) -> (Self, Self) {
+        let off_span = r12 > 0.0;
+        (
+            if off_span { c2 } else { l12 - r12 },
+            if off_span { l12 + r12 } else { 1.0 },
+        )
+    }
+    fn edges(grid: &VortexGrid) -> [&[Self]; 4] {
+        let [a, b, c, d] = &grid.single;
+        [a, b, c, d]
+    }
+}
+
+/// The arithmetic of a Biot-Savart sum: [`Precision::Double`] everywhere by default;
+/// [`Precision::Single`] for the large sums of a free wake whose `wake_tolerance` allows it
+/// (see [`super::treecode::add_lattice_velocity`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// `f64` throughout.
+    Double,
+    /// Node vectors formed in `f64`, the segment law in `f32` with twice the lanes, the sums
+    /// carried into `f64` every block: relative error about 1e-6 of the largest speed.
+    Single,
+}
+
+/// Tightest `wake_tolerance` that [`Precision::Single`] serves: its velocity error is about 1e-6
+/// of the largest speed (measured by the tests on wakes of 1e3 to 1e4 segments).
+pub const SINGLE_PRECISION_TOLERANCE: f64 = 1e-5;
+
+/// Lanes of the single-precision grid loop (one AVX-512 register of `f32`).
+const SINGLE_LANES: usize = 16;
+
+/// Vectors r = P - node (m) and their lengths |r| for one block of grid nodes: per-task scratch.
+struct NodeVectors<R> {
+    x: Vec<R>,
+    y: Vec<R>,
+    z: Vec<R>,
+    length: Vec<R>,
+}
+
+impl<R: Real> NodeVectors<R> {
     /// Scratch large enough for a block of any of `grids`.
     fn for_grids(grids: &[VortexGrid]) -> Self {
         let lead = grids.iter().map(|g| node_lead(g.cols)).max().unwrap_or(0);
         let n = BLOCK_EDGES + lead;
         NodeVectors {
-            x: vec![0.0; n],
-            y: vec![0.0; n],
-            z: vec![0.0; n],
-            length: vec![0.0; n],
+            x: vec![R::ZERO; n],
+            y: vec![R::ZERO; n],
+            z: vec![R::ZERO; n],
+            length: vec![R::ZERO; n],
         }
     }
 
-    /// Store at entries `at..at + LANES` the vectors from nodes `first..first + LANES` of `grid`
-    /// to `p`.
+    /// Store at entries `at..at + L` the vectors from nodes `first..first + L` of `grid` to `p`
+    /// (differences in `f64`, then rounded to `R`).
     ///
     /// # Safety
-    /// `first + LANES` must not exceed the grid's node arrays, nor `at + LANES` this scratch.
+    /// `first + L` must not exceed the grid's node arrays, nor `at + L` this scratch.
     #[inline(always)]
-    unsafe fn fill_lanes(&mut self, grid: &VortexGrid, first: usize, at: usize, p: [f64; 3]) {
+    unsafe fn fill_lanes<const L: usize>(
+        &mut self,
+        grid: &VortexGrid,
+        first: usize,
+        at: usize,
+        p: [f64; 3],
+    ) {
         // SAFETY: in bounds by the caller's contract.
-        let (nx, ny, nz) = unsafe {
+        let (nx, ny, nz): ([f64; L], [f64; L], [f64; L]) = unsafe {
             (
                 lane(&grid.x, first),
                 lane(&grid.y, first),
@@ -503,9 +655,13 @@ impl NodeVectors {
             )
         };
         let (mut x, mut y, mut z, mut length) =
-            ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            let (dx, dy, dz) = (p[0] - nx[l], p[1] - ny[l], p[2] - nz[l]);
+            ([R::ZERO; L], [R::ZERO; L], [R::ZERO; L], [R::ZERO; L]);
+        for l in 0..L {
+            let (dx, dy, dz) = (
+                R::of(p[0] - nx[l]),
+                R::of(p[1] - ny[l]),
+                R::of(p[2] - nz[l]),
+            );
             x[l] = dx;
             y[l] = dy;
             z[l] = dz;
@@ -531,86 +687,94 @@ impl NodeVectors {
 /// The lane of `w` starting at `from`.
 ///
 /// # Safety
-/// `from + LANES <= w.len()`.
+/// `from + L <= w.len()`.
 #[inline(always)]
-unsafe fn lane(w: &[f64], from: usize) -> [f64; LANES] {
-    debug_assert!(from + LANES <= w.len());
-    // SAFETY: in bounds by the caller's contract; [f64; LANES] is aligned as f64.
-    unsafe { w.as_ptr().add(from).cast::<[f64; LANES]>().read() }
+unsafe fn lane<T: Copy, const L: usize>(w: &[T], from: usize) -> [T; L] {
+    debug_assert!(from + L <= w.len());
+    // SAFETY: in bounds by the caller's contract; [T; L] is aligned as T.
+    unsafe { w.as_ptr().add(from).cast::<[T; L]>().read() }
 }
 
 /// Store `lanes` into `w` from `at` on.
 ///
 /// # Safety
-/// `at + LANES <= w.len()`.
+/// `at + L <= w.len()`.
 #[inline(always)]
-unsafe fn store_lane(w: &mut [f64], at: usize, lanes: [f64; LANES]) {
-    debug_assert!(at + LANES <= w.len());
-    // SAFETY: in bounds by the caller's contract; [f64; LANES] is aligned as f64.
-    unsafe { w.as_mut_ptr().add(at).cast::<[f64; LANES]>().write(lanes) }
+unsafe fn store_lane<T: Copy, const L: usize>(w: &mut [T], at: usize, lanes: [T; L]) {
+    debug_assert!(at + L <= w.len());
+    // SAFETY: in bounds by the caller's contract; [T; L] is aligned as T.
+    unsafe { w.as_mut_ptr().add(at).cast::<[T; L]>().write(lanes) }
 }
 
 /// The kernel on one segment from the node vectors r1 = P - A, r2 = P - B and their lengths:
-/// (r1 x r2) times the scalar factor times Gamma, without the 1 / (4 pi).
+/// r1 x r2 and the scalar factor times Gamma (without the 1 / (4 pi)) whose product is the velocity.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn edge_kernel(
-    r1: [f64; 3],
-    l1: f64,
-    r2: [f64; 3],
-    l2: f64,
-    length2: f64,
-    gamma: f64,
-    rc2: f64,
-) -> [f64; 3] {
-    let cx = r1[1] * r2[2] - r1[2] * r2[1];
-    let cy = r1[2] * r2[0] - r1[0] * r2[2];
-    let cz = r1[0] * r2[1] - r1[1] * r2[0];
-    let c2 = cx * cx + cy * cy + cz * cz;
+fn edge_kernel<R: Real>(
+    r1: [R; 3],
+    l1: R,
+    r2: [R; 3],
+    l2: R,
+    length2: R,
+    gamma: R,
+    rc2: R,
+) -> ([R; 3], R) {
+    let cx = r1[1].mul_add(r2[2], R::ZERO - r1[2] * r2[1]);
+    let cy = r1[2].mul_add(r2[0], R::ZERO - r1[0] * r2[2]);
+    let cz = r1[0].mul_add(r2[1], R::ZERO - r1[1] * r2[0]);
+    let c2 = cz.mul_add(cz, cy.mul_add(cy, cx * cx));
     let l12 = l1 * l2;
-    let r12 = r1[0] * r2[0] + r1[1] * r2[1] + r1[2] * r2[2];
-    let f = (l1 + l2) * (l12 - r12) / (l12 * (c2 + rc2 * length2) + TINY);
-    // The select keeps a collapsed edge (r1 = r2, rounding residue over TINY) at an exact zero.
-    let f = if length2 > 0.0 { f * gamma } else { 0.0 };
-    [cx * f, cy * f, cz * f]
+    let r12 = r1[2].mul_add(r2[2], r1[1].mul_add(r2[1], r1[0] * r2[0]));
+    let (numerator, denominator) = R::projection(l12, r12, c2);
+    let f = (l1 + l2) * numerator / (l12 * rc2.mul_add(length2, c2) * denominator + R::TINY);
+    let f = if length2 > R::ZERO {
+        f * gamma
+    } else {
+        R::ZERO
+    };
+    ([cx, cy, cz], f)
 }
 
-/// Add to `acc` one lane of edges, from node-vector entries `at..at + LANES` to the entries
-/// `offset` further on, with circulations and squared lengths from entry `k` of `gamma` and
-/// `length2`.
+/// Add to `acc` one lane of edges, from node-vector entries `at..at + L` to the entries
+/// `offset` further on, with circulations and squared lengths `gamma[k..]`, `length2[k..]`.
 ///
 /// # Safety
-/// `at + offset + LANES` must not exceed the scratch, nor `k + LANES` `gamma` and `length2`.
+/// `at + offset + L` must not exceed the scratch, nor `k + L` `gamma` and `length2`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-unsafe fn accumulate_lane(
-    v: &NodeVectors,
+unsafe fn accumulate_lane<R: Real, const L: usize>(
+    v: &NodeVectors<R>,
     at: usize,
     offset: usize,
-    gamma: &[f64],
-    length2: &[f64],
+    gamma: &[R],
+    length2: &[R],
     k: usize,
-    rc2: f64,
-    acc: &mut [[f64; LANES]; 3],
+    rc2: R,
+    acc: &mut [[R; L]; 3],
 ) {
     let b = at + offset;
     // SAFETY: in bounds by the caller's contract.
-    let (ax, ay, az, al, bx, by, bz, bl, g, s) = unsafe {
+    let (ax, ay, az, al): ([R; L], [R; L], [R; L], [R; L]) = unsafe {
         (
             lane(&v.x, at),
             lane(&v.y, at),
             lane(&v.z, at),
             lane(&v.length, at),
+        )
+    };
+    // SAFETY: as above.
+    let (bx, by, bz, bl): ([R; L], [R; L], [R; L], [R; L]) = unsafe {
+        (
             lane(&v.x, b),
             lane(&v.y, b),
             lane(&v.z, b),
             lane(&v.length, b),
-            lane(gamma, k),
-            lane(length2, k),
         )
     };
-    for l in 0..LANES {
-        let w = edge_kernel(
+    // SAFETY: as above.
+    let (g, s): ([R; L], [R; L]) = unsafe { (lane(gamma, k), lane(length2, k)) };
+    for l in 0..L {
+        let (c, f) = edge_kernel(
             [ax[l], ay[l], az[l]],
             al[l],
             [bx[l], by[l], bz[l]],
@@ -619,23 +783,25 @@ unsafe fn accumulate_lane(
             g[l],
             rc2,
         );
-        acc[0][l] += w[0];
-        acc[1][l] += w[1];
-        acc[2][l] += w[2];
+        for d in 0..3 {
+            acc[d][l] = c[d].mul_add(f, acc[d][l]);
+        }
     }
 }
 
-/// Velocity induced at one point by every edge of `grids` (m/s), block by block of edge slots.
-/// Within a block the node vectors are computed a lead ahead of the edges that use them, in the
-/// same loop, so that the square roots overlap the edges' arithmetic.
+/// Velocity at one point from all edges of `grids`, in `R` with `L` lanes (the loop the compiler
+/// vectorizes). Nodes are visited in blocks of [`BLOCK_EDGES`] slots: each node's vector is
+/// computed [`node_lead`] slots ahead of the edges that use it, in the same pass.
 #[inline(always)]
-fn grid_velocity_at_portable(
+fn grid_velocity_at_portable<R: Real, const L: usize>(
     grids: &[VortexGrid],
     p: [f64; 3],
     rc2: f64,
-    v: &mut NodeVectors,
+    v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    let mut acc = [[0.0f64; LANES]; 3];
+    let rc2 = R::of(rc2);
+    let mut acc = [[R::ZERO; L]; 3];
+    let mut total = [[0.0f64; L]; 3];
     for grid in grids {
         let lead = node_lead(grid.cols);
         let mut first = 0;
@@ -648,31 +814,47 @@ fn grid_velocity_at_portable(
                 grid.holds(first + lead + n, first + n)
                     && v.holds(lead + n)
                     && grid.cols <= lead
-                    && n.is_multiple_of(LANES)
-                    && lead.is_multiple_of(LANES),
+                    && n.is_multiple_of(L)
+                    && lead.is_multiple_of(L),
                 "grid block within its arrays"
             );
-            for at in (0..lead).step_by(LANES) {
-                // SAFETY: first + at + LANES <= first + lead and at + LANES <= lead (asserted).
-                unsafe { v.fill_lanes(grid, first + at, at, p) };
+            for at in (0..lead).step_by(L) {
+                // SAFETY: first + at + L <= first + lead and at + L <= lead (asserted).
+                unsafe { v.fill_lanes::<L>(grid, first + at, at, p) };
             }
-            for at in (0..n).step_by(LANES) {
+            for at in (0..n).step_by(L) {
                 let k = first + at;
-                // SAFETY: k + lead + LANES <= first + lead + n, lead + at + LANES <= lead + n,
-                // at + cols + LANES <= n + lead and k + LANES <= first + n (asserted).
+                // SAFETY: k + lead + L <= first + lead + n, lead + at + L <= lead + n,
+                // at + cols + L <= n + lead and k + L <= first + n (asserted).
                 unsafe {
-                    v.fill_lanes(grid, k + lead, lead + at, p);
-                    let (g, s) = (&grid.along_gamma, &grid.along_length2);
-                    accumulate_lane(v, at, 1, g, s, k, rc2, &mut acc);
-                    let (g, s) = (&grid.across_gamma, &grid.across_length2);
+                    v.fill_lanes::<L>(grid, k + lead, lead + at, p);
+                    let [along_gamma, along_length2, across_gamma, across_length2] = R::edges(grid);
+                    accumulate_lane(v, at, 1, along_gamma, along_length2, k, rc2, &mut acc);
+                    let (g, s) = (across_gamma, across_length2);
                     accumulate_lane(v, at, grid.cols, g, s, k, rc2, &mut acc);
                 }
+            }
+            if R::FLUSH_EACH_BLOCK {
+                carry_lanes(&mut acc, &mut total);
             }
             first += n;
         }
     }
-    let sum = |lanes: &[f64; LANES]| INV_FOUR_PI * lanes.iter().sum::<f64>();
-    [sum(&acc[0]), sum(&acc[1]), sum(&acc[2])]
+    carry_lanes(&mut acc, &mut total);
+    let sum = |lanes: &[f64; L]| INV_FOUR_PI * lanes.iter().sum::<f64>();
+    [sum(&total[0]), sum(&total[1]), sum(&total[2])]
+}
+
+/// Add the lane sums `acc` into `total` and clear them. For `f64` without per-block carries this
+/// happens once, onto zeros, so the sum is exactly the lanes'.
+#[inline(always)]
+fn carry_lanes<R: Real, const L: usize>(acc: &mut [[R; L]; 3], total: &mut [[f64; L]; 3]) {
+    for (a, t) in acc.iter_mut().zip(total.iter_mut()) {
+        for (a, t) in a.iter_mut().zip(t.iter_mut()) {
+            *t += a.to_f64();
+            *a = R::ZERO;
+        }
+    }
 }
 
 /// The grid loop compiled for AVX2 and FMA.
@@ -681,13 +863,13 @@ fn grid_velocity_at_portable(
 /// The caller must have checked that the CPU supports AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn grid_velocity_at_avx2(
+unsafe fn grid_velocity_at_avx2<R: Real, const L: usize>(
     grids: &[VortexGrid],
     p: [f64; 3],
     rc2: f64,
-    v: &mut NodeVectors,
+    v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    grid_velocity_at_portable(grids, p, rc2, v)
+    grid_velocity_at_portable::<R, L>(grids, p, rc2, v)
 }
 
 /// The grid loop compiled for AVX-512.
@@ -696,37 +878,37 @@ unsafe fn grid_velocity_at_avx2(
 /// The caller must have checked that the CPU supports AVX-512F, AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-unsafe fn grid_velocity_at_avx512(
+unsafe fn grid_velocity_at_avx512<R: Real, const L: usize>(
     grids: &[VortexGrid],
     p: [f64; 3],
     rc2: f64,
-    v: &mut NodeVectors,
+    v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    grid_velocity_at_portable(grids, p, rc2, v)
+    grid_velocity_at_portable::<R, L>(grids, p, rc2, v)
 }
 
 /// Velocity at one point from `grids`, on the instruction set `isa` (bit-identical on all).
 #[inline]
-fn grid_velocity_at(
+fn grid_velocity_at<R: Real, const L: usize>(
     grids: &[VortexGrid],
     p: [f64; 3],
     rc2: f64,
-    v: &mut NodeVectors,
+    v: &mut NodeVectors<R>,
     isa: Isa,
 ) -> [f64; 3] {
     match isa {
-        Isa::Portable => grid_velocity_at_portable(grids, p, rc2, v),
+        Isa::Portable => grid_velocity_at_portable::<R, L>(grids, p, rc2, v),
         // SAFETY: `Isa::detect` returns Avx2 only when the CPU has AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { grid_velocity_at_avx2(grids, p, rc2, v) },
+        Isa::Avx2 => unsafe { grid_velocity_at_avx2::<R, L>(grids, p, rc2, v) },
         // SAFETY: `Isa::detect` returns Avx512 only when the CPU has AVX-512F, AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { grid_velocity_at_avx512(grids, p, rc2, v) },
+        Isa::Avx512 => unsafe { grid_velocity_at_avx512::<R, L>(grids, p, rc2, v) },
     }
 }
 
 /// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, using all
-/// cores. `core_radius_m` is the vortex core radius r_c (m).
+/// cores, in double precision. `core_radius_m` is the vortex core radius r_c (m).
 ///
 /// # Panics
 /// If `points` and `out` differ in length (a programming error).
@@ -736,11 +918,32 @@ pub fn add_grid_induced_velocity(
     core_radius_m: f64,
     out: &mut [[f64; 3]],
 ) {
-    accumulate_grids(grids, points, core_radius_m, out, true);
+    add_grid_induced_velocity_in(Precision::Double, grids, points, core_radius_m, out);
+}
+
+/// [`add_grid_induced_velocity`] in the arithmetic `precision`.
+///
+/// # Panics
+/// If `points` and `out` differ in length (a programming error).
+pub fn add_grid_induced_velocity_in(
+    precision: Precision,
+    grids: &[VortexGrid],
+    points: &[[f64; 3]],
+    core_radius_m: f64,
+    out: &mut [[f64; 3]],
+) {
+    match precision {
+        Precision::Double => {
+            accumulate_grids::<f64, LANES>(grids, points, core_radius_m, out, true);
+        }
+        Precision::Single => {
+            accumulate_grids::<f32, SINGLE_LANES>(grids, points, core_radius_m, out, true);
+        }
+    }
 }
 
 /// The grid kernel over `points`, on all cores (`parallel`) or on the calling thread.
-fn accumulate_grids(
+fn accumulate_grids<R: Real, const L: usize>(
     grids: &[VortexGrid],
     points: &[[f64; 3]],
     core_radius_m: f64,
@@ -752,8 +955,8 @@ fn accumulate_grids(
         points,
         out,
         parallel,
-        || NodeVectors::for_grids(grids),
-        |scratch, p| grid_velocity_at(grids, p, rc2, scratch, isa),
+        || NodeVectors::<R>::for_grids(grids),
+        |scratch, p| grid_velocity_at::<R, L>(grids, p, rc2, scratch, isa),
     );
 }
 
@@ -808,7 +1011,7 @@ pub fn add_grid_induced_velocity_serial(
     core_radius_m: f64,
     out: &mut [[f64; 3]],
 ) {
-    accumulate_grids(grids, points, core_radius_m, out, false);
+    accumulate_grids::<f64, LANES>(grids, points, core_radius_m, out, false);
 }
 
 #[cfg(test)]
@@ -1003,33 +1206,148 @@ mod tests {
         }
     }
 
+    /// The grid loop in `R` with `L` lanes on `isa`, point by point.
+    fn grid_velocities_on<R: Real, const L: usize>(
+        grids: &[VortexGrid],
+        points: &[[f64; 3]],
+        isa: Isa,
+    ) -> Vec<[f64; 3]> {
+        let mut scratch = NodeVectors::<R>::for_grids(grids);
+        points
+            .iter()
+            .map(|&p| grid_velocity_at::<R, L>(grids, p, 1e-4, &mut scratch, isa))
+            .collect()
+    }
+
+    fn assert_same_bits_on_every_instruction_set<R: Real, const L: usize>(
+        grids: &[VortexGrid],
+        points: &[[f64; 3]],
+    ) {
+        let portable = grid_velocities_on::<R, L>(grids, points, Isa::Portable);
+        let detected = grid_velocities_on::<R, L>(grids, points, Isa::detect());
+        assert_eq!(portable, detected, "detected {:?}", Isa::detect());
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            assert_eq!(
+                portable,
+                grid_velocities_on::<R, L>(grids, points, Isa::Avx2)
+            );
+        }
+    }
+
     #[test]
     fn grid_kernel_on_every_instruction_set_and_split_gives_the_same_bits() {
         let grids = [wavy_grid(false), wavy_grid(true).mirror_image()];
         let points = grid_targets();
-        let mut scratch = NodeVectors::for_grids(&grids);
-        let portable: Vec<[f64; 3]> = points
-            .iter()
-            .map(|&p| grid_velocity_at(&grids, p, 1e-4, &mut scratch, Isa::Portable))
+        assert_same_bits_on_every_instruction_set::<f64, LANES>(&grids, &points);
+        assert_same_bits_on_every_instruction_set::<f32, SINGLE_LANES>(&grids, &points);
+        for precision in [Precision::Double, Precision::Single] {
+            let (mut parallel, mut serial) =
+                (vec![[0.0; 3]; points.len()], vec![[0.0; 3]; points.len()]);
+            add_grid_induced_velocity_in(precision, &grids, &points, 1e-2, &mut parallel);
+            accumulate_grids::<f64, LANES>(&grids, &points, 1e-2, &mut serial, false);
+            if precision == Precision::Single {
+                serial.iter_mut().for_each(|v| *v = [0.0; 3]);
+                accumulate_grids::<f32, SINGLE_LANES>(&grids, &points, 1e-2, &mut serial, false);
+            }
+            assert_eq!(parallel, serial, "{precision:?}");
+            assert!(parallel.iter().flatten().all(|v| v.is_finite()));
+        }
+    }
+
+    /// A rolled, wavy wake of `rows` x 16 rings whose first row starts `x0` m downstream of the
+    /// origin, with nodes of a displaced copy as targets.
+    fn far_wake(rows: usize, x0: f64) -> (VortexGrid, Vec<[f64; 3]>) {
+        let spanwise = 16;
+        let node = |i: usize, j: usize, lift: f64| {
+            let (x, y) = (x0 + 0.25 * i as f64, 0.25 * j as f64);
+            let roll = 0.2 * (y / 4.0).powi(4);
+            [x, y - roll, lift + 0.05 * (0.7 * x).sin() + roll]
+        };
+        let nodes: Vec<[f64; 3]> = (0..rows)
+            .flat_map(|i| (0..=spanwise).map(move |j| node(i, j, 0.0)))
             .collect();
-        let detected: Vec<[f64; 3]> = points
-            .iter()
-            .map(|&p| grid_velocity_at(&grids, p, 1e-4, &mut scratch, Isa::detect()))
+        let gamma: Vec<f64> = (0..rows - 1)
+            .flat_map(|i| {
+                (0..spanwise).map(move |j| {
+                    let eta = (j as f64 + 0.5) / spanwise as f64;
+                    (1.0 - eta * eta).sqrt() * (1.0 + 0.2 * (0.3 * i as f64).sin())
+                })
+            })
             .collect();
-        assert_eq!(portable, detected, "detected {:?}", Isa::detect());
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            for (&p, expected) in points.iter().zip(&portable) {
-                let avx2 = grid_velocity_at(&grids, p, 1e-4, &mut scratch, Isa::Avx2);
-                assert_eq!(*expected, avx2);
+        let grid = VortexGrid::from_rings(&nodes, rows, spanwise, &gamma, true);
+        let points = (0..rows)
+            .step_by(3)
+            .flat_map(|i| (0..=spanwise).step_by(2).map(move |j| node(i, j, 0.02)))
+            .collect();
+        (grid, points)
+    }
+
+    #[test]
+    fn single_precision_is_within_its_tolerance_of_double() {
+        // Near the origin and 250 m downstream (a 2000-step wake): the node vectors are formed
+        // in f64, so the distance from the origin costs nothing.
+        for (rows, x0) in [(6, 0.0), (200, 0.0), (200, 250.0)] {
+            let (grid, points) = far_wake(rows, x0);
+            let grids = [grid.mirror_image(), grid];
+            let (mut single, mut double) =
+                (vec![[0.0; 3]; points.len()], vec![[0.0; 3]; points.len()]);
+            add_grid_induced_velocity_in(Precision::Single, &grids, &points, 0.03, &mut single);
+            add_grid_induced_velocity(&grids, &points, 0.03, &mut double);
+            let largest = double.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            let error = single
+                .iter()
+                .flatten()
+                .zip(double.iter().flatten())
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                error <= 0.1 * SINGLE_PRECISION_TOLERANCE * largest,
+                "{rows} rows at x0 = {x0} m: error {error:e} of largest {largest:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn single_precision_keeps_a_far_segment_without_cancellation() {
+        // A segment 0.1 m long seen from 10 to 1000 lengths off its end and off its side. The
+        // cross product of the two nearly parallel node vectors keeps a relative error of
+        // f32::EPSILON times distance / length (harmless: the absolute error falls as 1 /
+        // distance); the projection |r1| |r2| - r1 . r2 on its own would lose f32::EPSILON times
+        // (distance / length)^2, everything beyond ~300 lengths.
+        let (a, b) = ([0.0, 0.0, 0.0], [0.0, 0.1, 0.0]);
+        let rc2 = 1e-6;
+        for distance in [1.0, 10.0, 100.0] {
+            for p in [
+                [0.3 * distance, distance, 0.5 * distance],
+                [0.02, 0.05, distance],
+            ] {
+                let r1: [f64; 3] = std::array::from_fn(|d| p[d] - a[d]);
+                let r2: [f64; 3] = std::array::from_fn(|d| p[d] - b[d]);
+                let length = |r: [f64; 3]| (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+                let (c, f) = edge_kernel(r1, length(r1), r2, length(r2), 0.01, 1.0, rc2);
+                let exact: [f64; 3] = std::array::from_fn(|d| c[d] * f);
+                let single = |r: [f64; 3]| r.map(|x| x as f32);
+                let (c, f) = edge_kernel(
+                    single(r1),
+                    length(r1) as f32,
+                    single(r2),
+                    length(r2) as f32,
+                    0.01,
+                    1.0,
+                    rc2 as f32,
+                );
+                let size = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let bound = 8.0 * f64::from(f32::EPSILON) * length(p) / 0.1;
+                for d in 0..3 {
+                    let got = f64::from(c[d] * f);
+                    assert!(
+                        (got - exact[d]).abs() <= bound * size,
+                        "at {p:?}, component {d}: {got:e} against {:e}",
+                        exact[d]
+                    );
+                }
             }
         }
-        let (mut parallel, mut serial) =
-            (vec![[0.0; 3]; points.len()], vec![[0.0; 3]; points.len()]);
-        add_grid_induced_velocity(&grids, &points, 1e-2, &mut parallel);
-        add_grid_induced_velocity_serial(&grids, &points, 1e-2, &mut serial);
-        assert_eq!(parallel, serial);
-        assert!(parallel.iter().flatten().all(|v| v.is_finite()));
     }
 
     #[test]

@@ -183,6 +183,9 @@ impl LinearizedLattice {
     ) -> Result<LinearizedLattice, VlmError> {
         config.validate()?;
         basis.validate()?;
+        // Central differences in q need the exact sums (a treecode's or single precision's error
+        // is not differentiable).
+        let config = &config.with_exact_sums();
         let wake_rows = config.max_wake_rows.filter(|&r| r > 0).ok_or_else(|| {
             VlmError::InvalidConfig(
                 "the linearized lattice needs a finite wake: set max_wake_rows (e.g. 10 chords \

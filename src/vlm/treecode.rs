@@ -31,7 +31,7 @@ use rayon::prelude::*;
 
 use super::config::{UvlmConfig, WakeSummation};
 use super::kernel::{
-    add_grid_induced_velocity, add_induced_velocity_serial, SegmentSet, VortexGrid,
+    add_grid_induced_velocity_in, add_induced_velocity_serial, SegmentSet, VortexGrid,
 };
 
 /// Most targets in a leaf of the target tree.
@@ -116,7 +116,7 @@ pub const TOLERANCE_TABLE: [(f64, TreeParameters); 5] = [
 /// `config` asks (its core radius, `wake_tolerance` and `wake_summation`): the treecode where the
 /// tolerance allows it and, for [`WakeSummation::Auto`], the problem has at least
 /// [`CROSSOVER_PAIRS`] segment-target pairs; else the direct kernel
-/// ([`add_grid_induced_velocity`]).
+/// ([`add_grid_induced_velocity_in`], in [`UvlmConfig::summation_precision`]).
 ///
 /// # Panics
 /// If `points` and `out` differ in length (a programming error).
@@ -134,7 +134,13 @@ pub fn add_lattice_velocity(
         _ => TreeParameters::for_tolerance(config.wake_tolerance),
     };
     match tree {
-        None => add_grid_induced_velocity(grids, points, config.core_radius_m, out),
+        None => add_grid_induced_velocity_in(
+            config.summation_precision(),
+            grids,
+            points,
+            config.core_radius_m,
+            out,
+        ),
         Some(parameters) => {
             let mut sources = SegmentSet::with_capacity(segments);
             for grid in grids {
