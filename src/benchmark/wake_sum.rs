@@ -14,7 +14,9 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::cases::{CaseResult, PeerCase};
-use crate::vlm::kernel::{add_grid_induced_velocity, SegmentSet, VortexGrid};
+use crate::vlm::kernel::{
+    add_grid_induced_velocity, Precision, SegmentSet, VortexGrid, SINGLE_PRECISION_TOLERANCE,
+};
 use crate::vlm::treecode::{add_tree_induced_velocity, TreeParameters};
 use crate::vlm::WakeSummation;
 
@@ -100,8 +102,21 @@ pub fn direct_velocity(grid: &VortexGrid, points: &[[f64; 3]]) -> Vec<[f64; 3]> 
 /// If the tolerance is tighter than the treecode serves (a programming error of the caller).
 pub fn tree_velocity(segments: &SegmentSet, points: &[[f64; 3]], tolerance: f64) -> Vec<[f64; 3]> {
     let parameters = TreeParameters::for_tolerance(tolerance).expect("a tolerance the tree serves");
+    // The precision a free wake with this tolerance sums in (UvlmConfig::summation_precision).
+    let precision = if tolerance >= SINGLE_PRECISION_TOLERANCE {
+        Precision::Single
+    } else {
+        Precision::Double
+    };
     let mut v = vec![[0.0; 3]; points.len()];
-    add_tree_induced_velocity(segments, points, CORE_RADIUS_M, parameters, &mut v);
+    add_tree_induced_velocity(
+        precision,
+        segments,
+        points,
+        CORE_RADIUS_M,
+        parameters,
+        &mut v,
+    );
     v
 }
 

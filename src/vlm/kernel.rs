@@ -29,11 +29,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// 1 / (4 pi)
-const INV_FOUR_PI: f64 = 0.25 * std::f64::consts::FRAC_1_PI;
+pub(super) const INV_FOUR_PI: f64 = 0.25 * std::f64::consts::FRAC_1_PI;
 /// Keeps 0/0 at segment ends and on collapsed segments at an exact zero.
 const TINY: f64 = f64::MIN_POSITIVE;
 /// Accumulator lanes of the inner loop.
-const LANES: usize = 8;
+pub(super) const LANES: usize = 8;
 /// Fewest target points per rayon task: enough work to amortize scheduling.
 const POINTS_PER_TASK: usize = 8;
 
@@ -223,6 +223,42 @@ impl Isa {
         }
         Isa::Portable
     }
+}
+
+/// Run `work` compiled for the widest instruction set of this CPU: `work` (and what it inlines,
+/// such as the `#[inline(always)]` loops of this module) is compiled three times, as the kernel's
+/// own loops are. For hot loops elsewhere (the treecode's).
+#[inline]
+pub(super) fn on_widest_instruction_set<T>(work: impl FnOnce() -> T) -> T {
+    match Isa::detect() {
+        Isa::Portable => work(),
+        // SAFETY: `Isa::detect` returns Avx2 only when the CPU has AVX2 and FMA.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { run_avx2(work) },
+        // SAFETY: `Isa::detect` returns Avx512 only when the CPU has AVX-512F, AVX2 and FMA.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => unsafe { run_avx512(work) },
+    }
+}
+
+/// `work` compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The caller must have checked that the CPU supports AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2<T>(work: impl FnOnce() -> T) -> T {
+    work()
+}
+
+/// `work` compiled for AVX-512.
+///
+/// # Safety
+/// The caller must have checked that the CPU supports AVX-512F, AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn run_avx512<T>(work: impl FnOnce() -> T) -> T {
+    work()
 }
 
 /// Velocity at one point, on the instruction set `isa` (from [`Isa::detect`]). Every build runs
@@ -495,7 +531,7 @@ fn carrying_length2(nodes: &[[f64; 3]], a: usize, b: usize, gamma: f64) -> f64 {
 /// Both evaluate the same formula; the single-precision one is arranged against cancellation
 /// (see [`Real::projection`]), and in both the vectors r = P - node are formed in `f64` before
 /// any rounding, so a wake far downstream of the origin loses nothing to its coordinates.
-trait Real:
+pub(super) trait Real:
     Copy
     + PartialOrd
     + std::ops::Add<Output = Self>
@@ -610,7 +646,7 @@ pub enum Precision {
 pub const SINGLE_PRECISION_TOLERANCE: f64 = 1e-5;
 
 /// Lanes of the single-precision grid loop (one AVX-512 register of `f32`).
-const SINGLE_LANES: usize = 16;
+pub(super) const SINGLE_LANES: usize = 16;
 
 /// Vectors r = P - node (m) and their lengths |r| for one block of grid nodes: per-task scratch.
 struct NodeVectors<R> {
@@ -710,7 +746,7 @@ unsafe fn store_lane<T: Copy, const L: usize>(w: &mut [T], at: usize, lanes: [T;
 /// r1 x r2 and the scalar factor times Gamma (without the 1 / (4 pi)) whose product is the velocity.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn edge_kernel<R: Real>(
+pub(super) fn edge_kernel<R: Real>(
     r1: [R; 3],
     l1: R,
     r2: [R; 3],

@@ -1,62 +1,82 @@
-//! The Biot-Savart sum of a large wake in O(N log N): a cluster-particle treecode with
-//! barycentric Chebyshev interpolation of the exact regularized kernel over target clusters.
+//! The Biot-Savart sum of a large wake in O(N log N): a Barnes-Hut treecode with Cartesian
+//! multipole moments of the vortex segments.
 //!
 //! The solver sums every step's Biot-Savart velocities through [`add_lattice_velocity`]: at the
 //! wake nodes (the free-wake convection), at the control points (the wake's normal wash) and at
 //! the bound legs' midpoints (the loads); small problems stay on the direct kernel.
 //!
-//! Targets (the points where the velocity is wanted) and sources (the vortex segments) each go
-//! into a binary tree of bounding boxes, split at the median of the longest side. A dual traversal
-//! pairs a target cluster C with a source cluster S:
+//! Sources (the vortex segments, mirror images included) go into a binary tree of boxes split at
+//! the median of the longest side; so do the targets, in leaves of a few dozen points. For every
+//! source box the moments of its vorticity about the box centre c are formed once,
 //!
-//! - far (the box of C is small against its distance to every segment of S, `r_C <= theta D`):
-//!   the velocity of S is a smooth function over C. It is evaluated with the direct kernel, the
-//!   exact regularized segment law of [`super::kernel`], at the tensor Chebyshev points of C's box
-//!   and interpolated to C's targets (barycentric Lagrange). When C has fewer targets than proxy
-//!   points the targets are evaluated directly instead, which is cheaper and exact;
-//! - near: the larger of the two clusters is split; two leaves are summed directly.
+//! ```text
+//! M_n = sum over segments of Gamma (B - A) * integral over the segment of (c - y)^n dt,
+//! ```
 //!
-//! Because every kernel evaluation is the direct one, the vortex core is honoured exactly; the
-//! only approximation is the interpolation of a field whose nearest source lies at least
-//! `r_C / theta` from the centre of the box, which converges geometrically with the order (but
-//! for the core's own feature, see [`TOLERANCE_TABLE`]). The
+//! for every multi-index n = (nx, ny, nz) up to the order p (exactly: Gauss-Legendre along each
+//! segment in the leaves, the binomial shift of the children's moments above them). Far from the
+//! box, with a_n(R) the Taylor coefficients of 1/|R| at R = x - c,
+//!
+//! ```text
+//! v(x) = 1/(4 pi) sum_n g_n(R) x M_n,   (g_n)_j = (n_j + 1) a_{n + e_j}(R),
+//! ```
+//!
+//! the Taylor series of the segments' Biot-Savart law (without the core, which is negligible
+//! there, see [`TreeParameters::core_clearance`]); the a_n come from the recurrence |n| |R|^2 a_n +
+//! (2|n| - 1) sum_j R_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2e_j} = 0. Each target leaf walks the
+//! source tree once: a box whose radius, plus the leaf's, is at most `theta` times the distance
+//! between their centres is evaluated by its expansion at every target of the leaf (the targets
+//! in SIMD lanes); other boxes are opened, and leaves that are near are summed directly by the
+//! exact regularized segment law of [`super::kernel`]. The error falls as theta^(p + 1); the
 //! order and theta come from the relative tolerance ([`TreeParameters::for_tolerance`], measured:
 //! the error is max |v_tree - v_direct| / max |v_direct| over all targets).
 //!
-//! Deterministic: the trees are built in a fixed order (ties broken by index), every cluster's
-//! proxy velocities and every target leaf are computed by one task each in a fixed summation
-//! order, so the result has the same bits for the same input whatever the thread count.
+//! Both sums run in the precision [`UvlmConfig::summation_precision`] asks: coordinates relative
+//! to a box centre are formed in `f64` and then rounded, so a single-precision sum loses nothing
+//! to the wake's distance from the origin.
+//!
+//! Deterministic: the trees are built in a fixed order (ties broken by index), every target leaf
+//! is one task with a fixed summation order, so the result has the same bits for the same input
+//! whatever the thread count.
 
 use rayon::prelude::*;
 
 use super::config::{UvlmConfig, WakeSummation};
 use super::kernel::{
-    add_grid_induced_velocity_in, add_induced_velocity_serial, SegmentSet, VortexGrid,
+    add_grid_induced_velocity_in, edge_kernel, on_widest_instruction_set, Precision, Real,
+    SegmentSet, VortexGrid, INV_FOUR_PI, LANES, SINGLE_LANES,
 };
 
-/// Most targets in a leaf of the target tree.
+/// Most targets in a leaf of the target tree: whole lanes of both precisions.
 const TARGET_LEAF: usize = 32;
 /// Most segments in a leaf of the source tree.
 const SOURCE_LEAF: usize = 32;
-/// Below this many segment-target pairs the direct sum is used: the crossover measured on
-/// rolled-up wakes at the default tolerance (`uvlm-fmu bench --treecode`, docs/performance.md):
-/// the direct sum is faster at 5e3 segments x 2.6e3 nodes (1.3e7 pairs), the treecode at 1e4 x
-/// 5.1e3 (5.2e7).
-pub const CROSSOVER_PAIRS: f64 = 3.0e7;
+/// A far box with fewer segments than this is summed directly (cheaper than its expansion).
+const FEWEST_EXPANDED: usize = 12;
+/// Below this many segment-target pairs the direct sum is used: the crossover measured at the
+/// default tolerance in single precision (`uvlm-fmu bench --treecode`, docs/performance.md). On
+/// rolled-up wakes the treecode breaks even near 5e5 pairs (1e3 segments) and is 3 times faster at
+/// 5e7 (1e4 segments); on the peer cases' narrow wakes with their large core (0.03 chord) it only
+/// breaks even near 1e7, where the core clearance keeps most of a short wake near.
+pub const CROSSOVER_PAIRS: f64 = 1.0e7;
 
-/// Opening angle and interpolation order of the treecode.
+/// Opening angle and expansion order of the treecode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TreeParameters {
-    /// Largest ratio of a target box's half-diagonal to its centre's distance from the sources
-    /// of a far interaction.
+    /// Largest ratio of the sum of a source box's and a target leaf's radii to the distance of
+    /// their centres for the box's expansion to be used.
     pub theta: f64,
-    /// Chebyshev points per box side.
+    /// Highest total degree p of the multipole moments.
     pub order: usize,
+    /// Smallest gap between a target leaf and a box taken by expansion, in core radii: the
+    /// expansion is of the singular law, from which the regularized one differs by about
+    /// (r_c / d)^2 at distance d.
+    pub core_clearance: f64,
 }
 
 impl TreeParameters {
     /// Parameters that keep max |error| / max |v| under `tolerance` (relative), from the
-    /// accuracy measured on rolled-up wakes of 1e4 and 1e5 segments ([`TOLERANCE_TABLE`]);
+    /// accuracy measured on rolled-up wakes of 1e3 to 1e5 segments ([`TOLERANCE_TABLE`]);
     /// `None` below the table's tightest tolerance, where only the direct sum is exact enough.
     pub fn for_tolerance(tolerance: f64) -> Option<Self> {
         TOLERANCE_TABLE
@@ -66,57 +86,69 @@ impl TreeParameters {
     }
 }
 
-/// (tightest tolerance served, parameters), loosest first. The interpolation error falls by
-/// about a factor 20 per two added orders at theta = 1/2 (max error 4.8e-5 at order 4, 2.1e-6
-/// at 6, 1.6e-7 at 8). Near 1e-7 a second error dominates: the regularized kernel of a segment
-/// whose extension passes through the box varies over the core radius there (the distance d to
-/// the segment's line enters as d^2 / (d^2 + r_c^2)), which no smooth interpolant follows; it
-/// falls with theta (1.1e-7 at theta 1/2, 4.6e-8 at 0.35, 1.5e-8 at 0.25, order 10; 2.2e-9 at
-/// 0.15, order 12), so the tightest rows shrink theta. Even orders only: an odd order gains
-/// little on the even one below it.
-pub const TOLERANCE_TABLE: [(f64, TreeParameters); 5] = [
+/// (tightest tolerance served, parameters), loosest first, measured on rolled-up wakes with a
+/// core of 0.03 chord (`uvlm-fmu bench --treecode`, docs/performance.md). Two errors: the
+/// truncation of the expansion, about theta^(p + 1) of a far box's velocity; and the core,
+/// which the expansion leaves out. The segment law's core acts along each segment's whole line
+/// (the velocity is scaled by d^2 / (d^2 + r_c^2) of the distance d to the line), so a box far
+/// away is off by about r_c / distance of its velocity at targets near the extensions of its
+/// segments: the tighter tolerances keep boxes much farther away in core radii.
+pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
+    (
+        1e-3,
+        TreeParameters {
+            theta: 0.5,
+            order: 3,
+            core_clearance: 30.0,
+        },
+    ),
     (
         1e-4,
         TreeParameters {
-            theta: 0.5,
-            order: 4,
+            theta: 0.4,
+            order: 3,
+            core_clearance: 60.0,
         },
     ),
     (
         1e-5,
         TreeParameters {
-            theta: 0.5,
-            order: 6,
+            theta: 0.4,
+            order: 5,
+            core_clearance: 200.0,
         },
     ),
     (
         1e-6,
         TreeParameters {
-            theta: 0.5,
-            order: 8,
+            theta: 0.4,
+            order: 5,
+            core_clearance: 300.0,
         },
     ),
     (
         1e-7,
         TreeParameters {
-            theta: 0.25,
-            order: 10,
+            theta: 0.4,
+            order: 6,
+            core_clearance: 600.0,
         },
     ),
     (
         1e-8,
         TreeParameters {
-            theta: 0.15,
-            order: 12,
+            theta: 0.35,
+            order: 7,
+            core_clearance: 1000.0,
         },
     ),
 ];
 
 /// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, as
-/// `config` asks (its core radius, `wake_tolerance` and `wake_summation`): the treecode where the
-/// tolerance allows it and, for [`WakeSummation::Auto`], the problem has at least
-/// [`CROSSOVER_PAIRS`] segment-target pairs; else the direct kernel
-/// ([`add_grid_induced_velocity_in`], in [`UvlmConfig::summation_precision`]).
+/// `config` asks (its core radius, `wake_tolerance`, `wake_summation` and
+/// [`UvlmConfig::summation_precision`]): the treecode where the tolerance allows it and, for
+/// [`WakeSummation::Auto`], the problem has at least [`CROSSOVER_PAIRS`] segment-target pairs;
+/// else the direct kernel ([`add_grid_induced_velocity_in`]).
 ///
 /// # Panics
 /// If `points` and `out` differ in length (a programming error).
@@ -133,30 +165,34 @@ pub fn add_lattice_velocity(
         WakeSummation::Auto if !large => None,
         _ => TreeParameters::for_tolerance(config.wake_tolerance),
     };
+    let precision = config.summation_precision();
     match tree {
-        None => add_grid_induced_velocity_in(
-            config.summation_precision(),
-            grids,
-            points,
-            config.core_radius_m,
-            out,
-        ),
+        None => add_grid_induced_velocity_in(precision, grids, points, config.core_radius_m, out),
         Some(parameters) => {
             let mut sources = SegmentSet::with_capacity(segments);
             for grid in grids {
                 grid.append_segments(&mut sources);
             }
-            add_tree_induced_velocity(&sources, points, config.core_radius_m, parameters, out);
+            add_tree_induced_velocity(
+                precision,
+                &sources,
+                points,
+                config.core_radius_m,
+                parameters,
+                out,
+            );
         }
     }
 }
 
 /// Add to `out[i]` the velocity (m/s) induced at `points[i]` by `segments`, by the treecode with
-/// `parameters` whatever the problem size. `core_radius_m` is the vortex core radius (m).
+/// `parameters` in `precision`, whatever the problem size. `core_radius_m` is the vortex core
+/// radius (m).
 ///
 /// # Panics
 /// If `points` and `out` differ in length (a programming error).
 pub fn add_tree_induced_velocity(
+    precision: Precision,
     segments: &SegmentSet,
     points: &[[f64; 3]],
     core_radius_m: f64,
@@ -167,28 +203,55 @@ pub fn add_tree_induced_velocity(
     if points.is_empty() || segments.is_empty() {
         return;
     }
+    match precision {
+        Precision::Double => {
+            tree_sum::<f64, LANES>(segments, points, core_radius_m, parameters, out);
+        }
+        Precision::Single => {
+            tree_sum::<f32, SINGLE_LANES>(segments, points, core_radius_m, parameters, out);
+        }
+    }
+}
+
+/// The treecode in `R` with `L` target lanes.
+fn tree_sum<R: Real, const L: usize>(
+    segments: &SegmentSet,
+    points: &[[f64; 3]],
+    core_radius_m: f64,
+    parameters: TreeParameters,
+    out: &mut [[f64; 3]],
+) {
     let targets = Tree::build(points.to_vec(), None, TARGET_LEAF);
     let midpoints: Vec<[f64; 3]> = (0..segments.len())
         .map(|k| {
             let (a, b) = segment_ends(segments, k);
-            [
-                0.5 * (a[0] + b[0]),
-                0.5 * (a[1] + b[1]),
-                0.5 * (a[2] + b[2]),
-            ]
+            std::array::from_fn(|d| 0.5 * (a[d] + b[d]))
         })
         .collect();
     let sources = Tree::build(midpoints, Some(segments), SOURCE_LEAF);
     let sorted = permuted(segments, &sources.order);
-    let lists = Interactions::traverse(&targets, &sources, parameters);
-    let proxies = ProxyField::evaluate(
-        &targets,
-        &sources,
-        &sorted,
-        &lists,
+    let terms = MultiIndices::new(parameters.order);
+    let moments = Moments::of(&sources, &sorted, &terms);
+    let length2: Vec<f64> = (0..sorted.len())
+        .map(|k| {
+            let (a, b) = segment_ends(&sorted, k);
+            let r0: [f64; 3] = std::array::from_fn(|d| b[d] - a[d]);
+            if sorted.gamma[k] == 0.0 {
+                0.0
+            } else {
+                r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]
+            }
+        })
+        .collect();
+    let field = Field {
+        sources: &sources,
+        sorted: &sorted,
+        length2: &length2,
+        terms: &terms,
+        moments: &moments,
         parameters,
         core_radius_m,
-    );
+    };
 
     // Velocities in the target tree's order, leaf by leaf (each leaf one task).
     let mut velocity = vec![[0.0; 3]; points.len()];
@@ -202,17 +265,11 @@ pub fn add_tree_induced_velocity(
     }
     pieces
         .par_iter_mut()
-        .for_each_init(LeafScratch::default, |scratch, (leaf, v)| {
-            let field = Field {
-                targets: &targets,
-                sources: &sources,
-                sorted: &sorted,
-                lists: &lists,
-                proxies: &proxies,
-                order: parameters.order,
-                core_radius_m,
-            };
-            field.at_leaf(*leaf, scratch, v);
+        .for_each_init(LeafScratch::<R>::default, |scratch, (leaf, v)| {
+            on_widest_instruction_set(
+                #[inline(always)]
+                || field.at_leaf::<R, L>(&targets, *leaf, scratch, v),
+            );
         });
     for (k, v) in targets.order.iter().zip(&velocity) {
         for d in 0..3 {
@@ -245,8 +302,6 @@ struct Node {
     end: usize,
     /// Children, when the node was split.
     children: Option<[usize; 2]>,
-    /// Parent (`usize::MAX` at the root).
-    parent: usize,
 }
 
 impl Node {
@@ -297,7 +352,6 @@ impl Tree {
                 begin,
                 end,
                 children: None,
-                parent,
             });
             if parent != usize::MAX {
                 let siblings = tree.nodes[parent].children.get_or_insert([usize::MAX; 2]);
@@ -354,324 +408,524 @@ impl Tree {
         }
         (lo, hi)
     }
+}
 
-    /// The nodes from the root down to `leaf`, into `chain`.
-    fn chain_to(&self, leaf: usize, chain: &mut Vec<usize>) {
-        chain.clear();
-        let mut node = leaf;
-        while node != usize::MAX {
-            chain.push(node);
-            node = self.nodes[node].parent;
+/// Marks a multi-index with no neighbour in the table.
+const NONE: usize = usize::MAX;
+
+/// The multi-indices n = (nx, ny, nz) of total degree up to `order + 1`, graded (degree 0, then
+/// 1, ...), with their neighbours: the terms of degree up to `order` are the moments, the rest
+/// are needed for the gradient of the expansion.
+struct MultiIndices {
+    /// Moments per box: the terms of degree at most the order.
+    moment_count: usize,
+    exponent: Vec<[usize; 3]>,
+    degree: Vec<usize>,
+    /// Index of n - e_j (NONE where n_j = 0).
+    minus_one: Vec<[usize; 3]>,
+    /// Index of n - 2 e_j (NONE where n_j < 2).
+    minus_two: Vec<[usize; 3]>,
+    /// Index of n + e_j, for the moments.
+    plus_one: Vec<[usize; 3]>,
+    /// For the moments: (index of m, index of n - m, binomial coefficient C(n, m)) for every
+    /// m <= n, the terms of the shift of moments to another centre.
+    shift: Vec<Vec<(usize, usize, f64)>>,
+}
+
+impl MultiIndices {
+    fn new(order: usize) -> Self {
+        let mut exponent = Vec::new();
+        for degree in 0..=order + 1 {
+            for nx in (0..=degree).rev() {
+                for ny in (0..=degree - nx).rev() {
+                    exponent.push([nx, ny, degree - nx - ny]);
+                }
+            }
         }
-        chain.reverse();
-    }
-}
-
-/// The interaction lists of the dual traversal, per target node.
-struct Interactions {
-    /// Source nodes interpolated over the target node's box.
-    far: Vec<Vec<usize>>,
-    /// Source nodes summed directly at each of the target node's targets.
-    near: Vec<Vec<usize>>,
-}
-
-impl Interactions {
-    fn traverse(targets: &Tree, sources: &Tree, parameters: TreeParameters) -> Self {
-        let n = targets.nodes.len();
-        let mut lists = Interactions {
-            far: vec![Vec::new(); n],
-            near: vec![Vec::new(); n],
+        let index = |n: [usize; 3]| exponent.iter().position(|&e| e == n).unwrap_or(NONE);
+        let step = |n: [usize; 3], j: usize, by: usize| -> usize {
+            if n[j] < by {
+                return NONE;
+            }
+            let mut m = n;
+            m[j] -= by;
+            index(m)
         };
-        let mut stack = vec![(0usize, 0usize)];
-        while let Some((c, s)) = stack.pop() {
-            let (tc, ts) = (&targets.nodes[c], &sources.nodes[s]);
-            let distance = norm(sub(tc.centre(), ts.centre())) - ts.radius();
-            if tc.radius() <= parameters.theta * distance {
-                if tc.len() > proxy_count(tc, parameters.order) {
-                    lists.far[c].push(s);
-                } else {
-                    lists.near[c].push(s);
+        let moment_count = (order + 1) * (order + 2) * (order + 3) / 6;
+        let binomial = |n: usize, k: usize| -> f64 {
+            (0..k).fold(1.0, |c, i| c * (n - i) as f64 / (i + 1) as f64)
+        };
+        let shift = exponent[..moment_count]
+            .iter()
+            .map(|&n| {
+                let mut terms = Vec::new();
+                for mx in 0..=n[0] {
+                    for my in 0..=n[1] {
+                        for mz in 0..=n[2] {
+                            let m = [mx, my, mz];
+                            let rest = [n[0] - mx, n[1] - my, n[2] - mz];
+                            let c = (0..3).map(|d| binomial(n[d], m[d])).product();
+                            terms.push((index(m), index(rest), c));
+                        }
+                    }
                 }
-                continue;
-            }
-            // Split the larger cluster (the one that is not a leaf); pushed in reverse so that
-            // the pairs are visited in tree order.
-            let split_target = match (tc.children, ts.children) {
-                (None, None) => {
-                    lists.near[c].push(s);
-                    continue;
-                }
-                (Some(_), None) => true,
-                (None, Some(_)) => false,
-                (Some(_), Some(_)) => tc.radius() >= ts.radius(),
-            };
-            if split_target {
-                let [a, b] = tc.children.expect("split node");
-                stack.push((b, s));
-                stack.push((a, s));
-            } else {
-                let [a, b] = ts.children.expect("split node");
-                stack.push((c, b));
-                stack.push((c, a));
-            }
+                terms
+            })
+            .collect();
+        MultiIndices {
+            moment_count,
+            degree: exponent.iter().map(|n| n.iter().sum()).collect(),
+            minus_one: exponent
+                .iter()
+                .map(|&n| std::array::from_fn(|j| step(n, j, 1)))
+                .collect(),
+            minus_two: exponent
+                .iter()
+                .map(|&n| std::array::from_fn(|j| step(n, j, 2)))
+                .collect(),
+            plus_one: exponent[..moment_count]
+                .iter()
+                .map(|&n| {
+                    std::array::from_fn(|j| {
+                        let mut m = n;
+                        m[j] += 1;
+                        index(m)
+                    })
+                })
+                .collect(),
+            shift,
+            exponent,
         }
-        lists
+    }
+
+    /// The monomials h^n of the moments, into `out` (one per moment term).
+    fn monomials(&self, h: [f64; 3], out: &mut [f64]) {
+        out[0] = 1.0;
+        for t in 1..self.moment_count {
+            let j = (0..3)
+                .find(|&j| self.minus_one[t][j] != NONE)
+                .expect("a term of positive degree has a lower neighbour");
+            out[t] = out[self.minus_one[t][j]] * h[j];
+        }
     }
 }
 
-/// Chebyshev points per side of `node`'s box: one on a side of zero width (a flat sheet).
-fn points_per_side(node: &Node, order: usize) -> [usize; 3] {
-    std::array::from_fn(|d| if node.hi[d] > node.lo[d] { order } else { 1 })
+/// Gauss-Legendre points and weights on [0, 1] exact for polynomials of degree `degree`.
+fn gauss_on_unit_interval(degree: usize) -> Vec<(f64, f64)> {
+    // Points on [-1, 1] with their weights, for 1 to 6 points.
+    const RULES: [&[(f64, f64)]; 6] = [
+        &[(0.0, 2.0)],
+        &[
+            (-0.577_350_269_189_625_8, 1.0),
+            (0.577_350_269_189_625_8, 1.0),
+        ],
+        &[
+            (-0.774_596_669_241_483_4, 0.555_555_555_555_555_6),
+            (0.0, 0.888_888_888_888_888_8),
+            (0.774_596_669_241_483_4, 0.555_555_555_555_555_6),
+        ],
+        &[
+            (-0.861_136_311_594_052_6, 0.347_854_845_137_453_8),
+            (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+            (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+            (0.861_136_311_594_052_6, 0.347_854_845_137_453_8),
+        ],
+        &[
+            (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+            (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+            (0.0, 0.568_888_888_888_888_9),
+            (0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+            (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+        ],
+        &[
+            (-0.932_469_514_203_152, 0.171_324_492_379_170_4),
+            (-0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
+            (-0.238_619_186_083_196_9, 0.467_913_934_572_691),
+            (0.238_619_186_083_196_9, 0.467_913_934_572_691),
+            (0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
+            (0.932_469_514_203_152, 0.171_324_492_379_170_4),
+        ],
+    ];
+    let points = (degree / 2 + 1).min(RULES.len());
+    RULES[points - 1]
+        .iter()
+        .map(|&(x, w)| (0.5 * (1.0 + x), 0.5 * w))
+        .collect()
 }
 
-fn proxy_count(node: &Node, order: usize) -> usize {
-    points_per_side(node, order).iter().product()
-}
-
-/// Chebyshev points of the second kind on [lo, hi] (the midpoint for one point).
-fn chebyshev_points(lo: f64, hi: f64, n: usize, out: &mut Vec<f64>) {
-    out.clear();
-    if n == 1 {
-        out.push(0.5 * (lo + hi));
-        return;
-    }
-    let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-    for k in 0..n {
-        let angle = std::f64::consts::PI * k as f64 / (n - 1) as f64;
-        out.push(mid + half * angle.cos());
-    }
-}
-
-/// The velocity of each target node's far sources at the node's proxy points.
-struct ProxyField {
-    /// Start of each target node's proxy values in `values` (`usize::MAX` without far sources).
-    offset: Vec<usize>,
+/// The multipole moments of every source box about its centre: `moment_count` vectors per node.
+struct Moments {
+    count: usize,
     values: Vec<[f64; 3]>,
 }
 
-impl ProxyField {
-    fn evaluate(
-        targets: &Tree,
-        sources: &Tree,
-        sorted: &SegmentSet,
-        lists: &Interactions,
-        parameters: TreeParameters,
-        core_radius_m: f64,
-    ) -> Self {
-        let with_far: Vec<usize> = (0..targets.nodes.len())
-            .filter(|&c| !lists.far[c].is_empty())
-            .collect();
-        let per_node: Vec<Vec<[f64; 3]>> = with_far
-            .par_iter()
-            .map_init(
-                || {
-                    (
-                        SegmentSet::default(),
-                        Vec::new(),
-                        [Vec::new(), Vec::new(), Vec::new()],
-                    )
-                },
-                |(far, points, axes), &c| {
-                    let node = &targets.nodes[c];
-                    gather(sources, sorted, &lists.far[c], far);
-                    proxy_points(node, parameters.order, axes, points);
-                    let mut v = vec![[0.0; 3]; points.len()];
-                    add_induced_velocity_serial(far, points, core_radius_m, &mut v);
-                    v
-                },
-            )
-            .collect();
-        let mut field = ProxyField {
-            offset: vec![usize::MAX; targets.nodes.len()],
-            values: Vec::with_capacity(per_node.iter().map(Vec::len).sum()),
+impl Moments {
+    fn of(sources: &Tree, sorted: &SegmentSet, terms: &MultiIndices) -> Self {
+        let count = terms.moment_count;
+        let mut moments = Moments {
+            count,
+            values: vec![[0.0; 3]; count * sources.nodes.len()],
         };
-        for (&c, v) in with_far.iter().zip(per_node) {
-            field.offset[c] = field.values.len();
-            field.values.extend(v);
+        let rule = gauss_on_unit_interval(terms.degree[count - 1]);
+        // Leaves from their segments, in parallel.
+        let leaf_moments: Vec<Vec<[f64; 3]>> = sources
+            .leaves
+            .par_iter()
+            .map(|&leaf| {
+                let node = &sources.nodes[leaf];
+                let c = node.centre();
+                let mut m = vec![[0.0; 3]; count];
+                let mut power = vec![0.0; count];
+                for k in node.begin..node.end {
+                    let (a, b) = segment_ends(sorted, k);
+                    let element: [f64; 3] =
+                        std::array::from_fn(|d| sorted.gamma[k] * (b[d] - a[d]));
+                    for &(t, w) in &rule {
+                        let h = std::array::from_fn(|d| c[d] - (a[d] + t * (b[d] - a[d])));
+                        terms.monomials(h, &mut power);
+                        for (m, &p) in m.iter_mut().zip(&power) {
+                            for d in 0..3 {
+                                m[d] += w * p * element[d];
+                            }
+                        }
+                    }
+                }
+                m
+            })
+            .collect();
+        for (&leaf, m) in sources.leaves.iter().zip(leaf_moments) {
+            moments.values[leaf * count..(leaf + 1) * count].copy_from_slice(&m);
         }
-        field
-    }
-}
-
-/// The segments of source nodes `nodes`, in list order, into `out` (cleared first).
-fn gather(sources: &Tree, sorted: &SegmentSet, nodes: &[usize], out: &mut SegmentSet) {
-    out.ax.clear();
-    out.ay.clear();
-    out.az.clear();
-    out.bx.clear();
-    out.by.clear();
-    out.bz.clear();
-    out.gamma.clear();
-    for &s in nodes {
-        let r = sources.nodes[s].begin..sources.nodes[s].end;
-        out.ax.extend_from_slice(&sorted.ax[r.clone()]);
-        out.ay.extend_from_slice(&sorted.ay[r.clone()]);
-        out.az.extend_from_slice(&sorted.az[r.clone()]);
-        out.bx.extend_from_slice(&sorted.bx[r.clone()]);
-        out.by.extend_from_slice(&sorted.by[r.clone()]);
-        out.bz.extend_from_slice(&sorted.bz[r.clone()]);
-        out.gamma.extend_from_slice(&sorted.gamma[r]);
-    }
-}
-
-/// The tensor Chebyshev points of `node`'s box, x fastest, into `points`.
-fn proxy_points(node: &Node, order: usize, axes: &mut [Vec<f64>; 3], points: &mut Vec<[f64; 3]>) {
-    let n = points_per_side(node, order);
-    for d in 0..3 {
-        chebyshev_points(node.lo[d], node.hi[d], n[d], &mut axes[d]);
-    }
-    points.clear();
-    for &z in &axes[2] {
-        for &y in &axes[1] {
-            for &x in &axes[0] {
-                points.push([x, y, z]);
-            }
-        }
-    }
-}
-
-/// Barycentric Lagrange weights at `x` of the Chebyshev points of the second kind on
-/// [lo, hi], given as `unit` (cos(k pi / (n - 1)) for n > 1), into `out`. They sum to one; an
-/// exact hit of a point gives that point weight one.
-fn lagrange_weights(lo: f64, hi: f64, unit: &[f64], x: f64, out: &mut Vec<f64>) {
-    out.clear();
-    let n = unit.len();
-    if n == 1 {
-        out.push(1.0);
-        return;
-    }
-    let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-    let mut total = 0.0;
-    for (k, &u) in unit.iter().enumerate() {
-        let xk = mid + half * u;
-        if xk == x {
-            out.clear();
-            out.extend((0..n).map(|j| if j == k { 1.0 } else { 0.0 }));
-            return;
-        }
-        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-        let end = if k == 0 || k == n - 1 { 0.5 } else { 1.0 };
-        let w = sign * end / (x - xk);
-        out.push(w);
-        total += w;
-    }
-    for w in out.iter_mut() {
-        *w /= total;
-    }
-}
-
-/// Per-task scratch of the interpolation: the unit Chebyshev points of the order and the weights
-/// on each axis.
-#[derive(Default)]
-struct Interpolator {
-    order: usize,
-    unit: Vec<f64>,
-    single: Vec<f64>,
-    weights: [Vec<f64>; 3],
-}
-
-impl Interpolator {
-    /// Use `order` points per side (the unit points are computed once per order).
-    fn set_order(&mut self, order: usize) {
-        if self.order != order {
-            self.order = order;
-            chebyshev_points(-1.0, 1.0, order, &mut self.unit);
-            self.single = vec![0.0];
-        }
-    }
-
-    /// The proxy field of `node` (values x fastest) interpolated at `p`.
-    fn at(&mut self, node: &Node, values: &[[f64; 3]], p: [f64; 3]) -> [f64; 3] {
-        let n = points_per_side(node, self.order);
-        for d in 0..3 {
-            let unit = if n[d] == 1 { &self.single } else { &self.unit };
-            lagrange_weights(node.lo[d], node.hi[d], unit, p[d], &mut self.weights[d]);
-        }
-        let mut v = [0.0; 3];
-        let mut k = 0;
-        for &wz in &self.weights[2] {
-            for &wy in &self.weights[1] {
-                let wzy = wz * wy;
-                for &wx in &self.weights[0] {
-                    let w = wzy * wx;
-                    let f = values[k];
-                    v[0] += w * f[0];
-                    v[1] += w * f[1];
-                    v[2] += w * f[2];
-                    k += 1;
+        // Parents from their children (children are numbered after their parent).
+        let mut power = vec![0.0; count];
+        for id in (0..sources.nodes.len()).rev() {
+            let Some(children) = sources.nodes[id].children else {
+                continue;
+            };
+            let c = sources.nodes[id].centre();
+            for child in children {
+                let cc = sources.nodes[child].centre();
+                terms.monomials(std::array::from_fn(|d| c[d] - cc[d]), &mut power);
+                for n in 0..count {
+                    let mut sum = [0.0; 3];
+                    for &(m, rest, binomial) in &terms.shift[n] {
+                        let from = moments.values[child * count + m];
+                        for d in 0..3 {
+                            sum[d] += binomial * power[rest] * from[d];
+                        }
+                    }
+                    for (total, part) in moments.values[id * count + n].iter_mut().zip(sum) {
+                        *total += part;
+                    }
                 }
             }
         }
-        v
+        moments
+    }
+
+    fn of_node(&self, node: usize) -> &[[f64; 3]] {
+        &self.values[node * self.count..(node + 1) * self.count]
     }
 }
 
-/// Everything the last pass reads: both trees, the sorted segments, the interaction lists and
-/// the proxy field.
+/// Everything a target leaf reads: the source tree, its sorted segments, the expansion's terms
+/// and moments.
 struct Field<'a> {
-    targets: &'a Tree,
     sources: &'a Tree,
     sorted: &'a SegmentSet,
-    lists: &'a Interactions,
-    proxies: &'a ProxyField,
-    order: usize,
+    /// Squared length of each sorted segment (m^2), zero where it carries nothing.
+    length2: &'a [f64],
+    terms: &'a MultiIndices,
+    moments: &'a Moments,
+    parameters: TreeParameters,
     core_radius_m: f64,
 }
 
-/// Per-task scratch of the last pass, reused from leaf to leaf.
-#[derive(Default)]
-struct LeafScratch {
-    chain: Vec<usize>,
-    near_nodes: Vec<usize>,
-    near: SegmentSet,
-    points: Vec<[f64; 3]>,
-    interpolator: Interpolator,
+/// Per-task scratch, reused from leaf to leaf.
+struct LeafScratch<R> {
+    stack: Vec<usize>,
+    far: Vec<usize>,
+    near: Vec<usize>,
+    segments: LocalSegments<R>,
+    /// Taylor coefficients a_n, one lane array per term (as flat lanes).
+    coefficients: Vec<R>,
+}
+
+impl<R> Default for LeafScratch<R> {
+    fn default() -> Self {
+        LeafScratch {
+            stack: Vec::new(),
+            far: Vec::new(),
+            near: Vec::new(),
+            segments: LocalSegments::default(),
+            coefficients: Vec::new(),
+        }
+    }
+}
+
+/// Segments in coordinates relative to a target leaf's centre, rounded to `R`, padded to whole
+/// lanes with segments that carry nothing.
+struct LocalSegments<R> {
+    ax: Vec<R>,
+    ay: Vec<R>,
+    az: Vec<R>,
+    bx: Vec<R>,
+    by: Vec<R>,
+    bz: Vec<R>,
+    gamma: Vec<R>,
+    length2: Vec<R>,
+}
+
+impl<R> Default for LocalSegments<R> {
+    fn default() -> Self {
+        LocalSegments {
+            ax: Vec::new(),
+            ay: Vec::new(),
+            az: Vec::new(),
+            bx: Vec::new(),
+            by: Vec::new(),
+            bz: Vec::new(),
+            gamma: Vec::new(),
+            length2: Vec::new(),
+        }
+    }
+}
+
+impl<R: Real> LocalSegments<R> {
+    /// The segments of source nodes `nodes` relative to `origin`, padded to `lanes`.
+    /// `length2` holds the squared length of each sorted segment (zero where it carries nothing).
+    fn gather(
+        &mut self,
+        sources: &Tree,
+        sorted: &SegmentSet,
+        length2: &[f64],
+        nodes: &[usize],
+        origin: [f64; 3],
+        lanes: usize,
+    ) {
+        let relative = |to: &mut Vec<R>, from: &[f64], o: f64| {
+            to.extend(from.iter().map(|&x| R::of(x - o)));
+        };
+        self.clear();
+        for &s in nodes {
+            let r = sources.nodes[s].begin..sources.nodes[s].end;
+            relative(&mut self.ax, &sorted.ax[r.clone()], origin[0]);
+            relative(&mut self.ay, &sorted.ay[r.clone()], origin[1]);
+            relative(&mut self.az, &sorted.az[r.clone()], origin[2]);
+            relative(&mut self.bx, &sorted.bx[r.clone()], origin[0]);
+            relative(&mut self.by, &sorted.by[r.clone()], origin[1]);
+            relative(&mut self.bz, &sorted.bz[r.clone()], origin[2]);
+            relative(&mut self.gamma, &sorted.gamma[r.clone()], 0.0);
+            relative(&mut self.length2, &length2[r], 0.0);
+        }
+        // Padding: collapsed segments at the origin, masked by their zero length.
+        let padded = self.gamma.len().div_ceil(lanes) * lanes;
+        for w in self.arrays() {
+            w.resize(padded, R::ZERO);
+        }
+    }
+
+    fn arrays(&mut self) -> [&mut Vec<R>; 8] {
+        [
+            &mut self.ax,
+            &mut self.ay,
+            &mut self.az,
+            &mut self.bx,
+            &mut self.by,
+            &mut self.bz,
+            &mut self.gamma,
+            &mut self.length2,
+        ]
+    }
+
+    fn clear(&mut self) {
+        for w in self.arrays() {
+            w.clear();
+        }
+    }
+
+    /// Velocity (without 1 / (4 pi)) at `p` (relative to the same origin) from all segments.
+    #[inline(always)]
+    fn velocity_at<const L: usize>(&self, p: [R; 3], rc2: R) -> [f64; 3] {
+        let mut acc = [[R::ZERO; L]; 3];
+        let lane = |w: &[R], k: usize| -> [R; L] { w[k..k + L].try_into().expect("whole lanes") };
+        for k in (0..self.gamma.len()).step_by(L) {
+            let (ax, ay, az) = (lane(&self.ax, k), lane(&self.ay, k), lane(&self.az, k));
+            let (bx, by, bz) = (lane(&self.bx, k), lane(&self.by, k), lane(&self.bz, k));
+            let (gamma, length2) = (lane(&self.gamma, k), lane(&self.length2, k));
+            for l in 0..L {
+                let r1 = [p[0] - ax[l], p[1] - ay[l], p[2] - az[l]];
+                let r2 = [p[0] - bx[l], p[1] - by[l], p[2] - bz[l]];
+                let l1 = r1[2]
+                    .mul_add(r1[2], r1[1].mul_add(r1[1], r1[0] * r1[0]))
+                    .sqrt();
+                let l2 = r2[2]
+                    .mul_add(r2[2], r2[1].mul_add(r2[1], r2[0] * r2[0]))
+                    .sqrt();
+                let (c, f) = edge_kernel(r1, l1, r2, l2, length2[l], gamma[l], rc2);
+                for d in 0..3 {
+                    acc[d][l] = c[d].mul_add(f, acc[d][l]);
+                }
+            }
+        }
+        acc.map(|lanes| lanes.iter().map(|x| x.to_f64()).sum())
+    }
 }
 
 impl Field<'_> {
     /// The velocity at the targets of `leaf` (tree order) into `out`: the direct sum of the near
-    /// sources of every node from the root down to the leaf, plus the interpolated far field of
-    /// each of them.
-    fn at_leaf(&self, leaf: usize, scratch: &mut LeafScratch, out: &mut [[f64; 3]]) {
+    /// source leaves, then the expansions of the far boxes.
+    #[inline(always)]
+    fn at_leaf<R: Real, const L: usize>(
+        &self,
+        targets: &Tree,
+        leaf: usize,
+        scratch: &mut LeafScratch<R>,
+        out: &mut [[f64; 3]],
+    ) {
+        let node = &targets.nodes[leaf];
+        let (centre, radius) = (node.centre(), node.radius());
         let LeafScratch {
-            chain,
-            near_nodes,
+            stack,
+            far,
             near,
-            points,
-            interpolator,
+            segments,
+            coefficients,
         } = scratch;
-        self.targets.chain_to(leaf, chain);
-        near_nodes.clear();
-        near_nodes.extend(
-            chain
-                .iter()
-                .flat_map(|&c| self.lists.near[c].iter().copied()),
-        );
-        gather(self.sources, self.sorted, near_nodes, near);
-        let leaf_node = &self.targets.nodes[leaf];
-        points.clear();
-        points.extend(
-            self.targets.order[leaf_node.begin..leaf_node.end]
-                .iter()
-                .map(|&k| self.targets.positions[k]),
-        );
-        add_induced_velocity_serial(near, points, self.core_radius_m, out);
-        interpolator.set_order(self.order);
-        for &c in chain.iter() {
-            let offset = self.proxies.offset[c];
-            if offset == usize::MAX {
-                continue;
+        self.interactions(centre, radius, stack, far, near);
+
+        segments.gather(self.sources, self.sorted, self.length2, near, centre, L);
+        let rc2 = R::of(self.core_radius_m * self.core_radius_m);
+        let members = &targets.order[node.begin..node.end];
+        for (o, &k) in out.iter_mut().zip(members) {
+            let x = targets.positions[k];
+            let p = std::array::from_fn(|d| R::of(x[d] - centre[d]));
+            *o = segments.velocity_at::<L>(p, rc2).map(|v| INV_FOUR_PI * v);
+        }
+
+        for (chunk, out) in members.chunks(L).zip(out.chunks_mut(L)) {
+            // The chunk's targets in lanes, padded with copies of its last one.
+            let x: [[f64; 3]; L] =
+                std::array::from_fn(|l| targets.positions[chunk[l.min(chunk.len() - 1)]]);
+            let mut total = [[0.0f64; L]; 3];
+            for &s in far.iter() {
+                let c = self.sources.nodes[s].centre();
+                let r = std::array::from_fn(|d| std::array::from_fn(|l| R::of(x[l][d] - c[d])));
+                let v = expansion_at::<R, L>(self.terms, r, self.moments.of_node(s), coefficients);
+                for d in 0..3 {
+                    for l in 0..L {
+                        total[d][l] += v[d][l].to_f64();
+                    }
+                }
             }
-            let node = &self.targets.nodes[c];
-            let values = &self.proxies.values[offset..offset + proxy_count(node, self.order)];
-            for (o, &p) in out.iter_mut().zip(points.iter()) {
-                let v = interpolator.at(node, values, p);
-                o[0] += v[0];
-                o[1] += v[1];
-                o[2] += v[2];
+            for (l, o) in out.iter_mut().enumerate() {
+                for d in 0..3 {
+                    o[d] += INV_FOUR_PI * total[d][l];
+                }
             }
         }
     }
+
+    /// The source boxes a target leaf (centre, radius in m) takes by expansion (`far`) and the
+    /// source leaves it sums directly (`near`), in tree order.
+    fn interactions(
+        &self,
+        centre: [f64; 3],
+        radius: f64,
+        stack: &mut Vec<usize>,
+        far: &mut Vec<usize>,
+        near: &mut Vec<usize>,
+    ) {
+        far.clear();
+        near.clear();
+        stack.clear();
+        stack.push(0);
+        let clearance = self.parameters.core_clearance * self.core_radius_m;
+        while let Some(s) = stack.pop() {
+            let source = &self.sources.nodes[s];
+            let distance = norm(sub(centre, source.centre()));
+            let reach = radius + source.radius();
+            if reach <= self.parameters.theta * distance && distance - reach >= clearance {
+                if source.len() >= FEWEST_EXPANDED {
+                    far.push(s);
+                } else {
+                    near.push(s);
+                }
+                continue;
+            }
+            match source.children {
+                None => near.push(s),
+                Some([a, b]) => {
+                    stack.push(b);
+                    stack.push(a);
+                }
+            }
+        }
+    }
+}
+
+/// The expansion of a box with `moments` at L targets, `r` = target - box centre (m) per axis
+/// and lane: sum_n g_n(r) x M_n (without 1 / (4 pi)). `a` is scratch for the coefficients.
+#[inline(always)]
+fn expansion_at<R: Real, const L: usize>(
+    terms: &MultiIndices,
+    r: [[R; L]; 3],
+    moments: &[[f64; 3]],
+    a: &mut Vec<R>,
+) -> [[R; L]; 3] {
+    let count = terms.exponent.len();
+    a.resize(count * L, R::ZERO);
+    let mut inv_r2 = [R::ZERO; L];
+    for l in 0..L {
+        let r2 = r[2][l].mul_add(r[2][l], r[1][l].mul_add(r[1][l], r[0][l] * r[0][l]));
+        inv_r2[l] = R::of(1.0) / r2;
+        a[l] = inv_r2[l].sqrt();
+    }
+    // a_n = -((2|n| - 1) sum_j r_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2 e_j}) / (|n| r^2).
+    for t in 1..count {
+        let k = terms.degree[t] as f64;
+        let (c1, c2) = (R::of(-(2.0 * k - 1.0) / k), R::of(-(k - 1.0) / k));
+        let (done, rest) = a.split_at_mut(t * L);
+        let lanes = |m: usize| -> &[R] { &done[m * L..(m + 1) * L] };
+        let mut s1 = [R::ZERO; L];
+        let mut s2 = [R::ZERO; L];
+        for (j, r) in r.iter().enumerate() {
+            let m = terms.minus_one[t][j];
+            if m != NONE {
+                let below = lanes(m);
+                for l in 0..L {
+                    s1[l] = r[l].mul_add(below[l], s1[l]);
+                }
+            }
+            let m = terms.minus_two[t][j];
+            if m != NONE {
+                let below = lanes(m);
+                for l in 0..L {
+                    s2[l] += below[l];
+                }
+            }
+        }
+        for (l, value) in rest[..L].iter_mut().enumerate() {
+            *value = c1.mul_add(s1[l], c2 * s2[l]) * inv_r2[l];
+        }
+    }
+    let mut v = [[R::ZERO; L]; 3];
+    for (t, moment) in moments.iter().enumerate() {
+        let m = moment.map(R::of);
+        let e = terms.exponent[t];
+        let g: [&[R]; 3] = std::array::from_fn(|j| {
+            let p = terms.plus_one[t][j];
+            &a[p * L..(p + 1) * L]
+        });
+        let f: [R; 3] = std::array::from_fn(|j| R::of((e[j] + 1) as f64));
+        for l in 0..L {
+            let (gx, gy, gz) = (f[0] * g[0][l], f[1] * g[1][l], f[2] * g[2][l]);
+            v[0][l] = gy.mul_add(m[2], v[0][l]) - gz * m[1];
+            v[1][l] = gz.mul_add(m[0], v[1][l]) - gx * m[2];
+            v[2][l] = gx.mul_add(m[1], v[2][l]) - gy * m[0];
+        }
+    }
+    v
 }
 
 fn norm(a: [f64; 3]) -> f64 {
