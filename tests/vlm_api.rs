@@ -277,6 +277,64 @@ fn relaxed_steady_start_continues_without_transient() {
     );
 }
 
+/// A steady start asked for more wake rows than the untruncated start wake spans (60 near rows
+/// plus a closing row of 50 spans and chords: 360 rows of 0.5 m here) builds the near rows and
+/// one closing row to the asked length, not every row: the same flat vortex lines, so the same
+/// loads, and a huge count no longer means a huge start wake.
+#[test]
+fn a_huge_wake_row_count_starts_from_a_closed_near_wake() {
+    let start = |rows: Option<usize>| {
+        let mut c = wing(2.0, 1.0, 2, 4);
+        c.max_wake_rows = rows;
+        let mut s = UnsteadySolver::new(&c, rigid()).unwrap();
+        s.start_from_steady(&[0.0, 0.0]).unwrap();
+        s
+    };
+    let ring_rows = |s: &UnsteadySolver| s.wake_lattice()[0].rows - 1;
+    let every_row = start(Some(360));
+    let closed = start(Some(361));
+    let huge = start(Some(100_000_000));
+    let untruncated = start(None);
+    assert_eq!(ring_rows(&every_row), 360);
+    assert_eq!(ring_rows(&closed), 61);
+    assert_eq!(ring_rows(&huge), 61);
+    assert_eq!(ring_rows(&untruncated), 61);
+    // The closed wake reaches as far as the rows would have: 361 x 0.5 m behind the trailing
+    // edge.
+    let length = |s: &UnsteadySolver| {
+        let nodes = &s.wake_lattice()[0].nodes;
+        nodes.last().unwrap()[0] - nodes[0][0]
+    };
+    assert!(
+        (length(&closed) - 180.5).abs() < 1e-9,
+        "{}",
+        length(&closed)
+    );
+    assert!(
+        (length(&every_row) - 180.0).abs() < 1e-9,
+        "{}",
+        length(&every_row)
+    );
+    // One row more of wake 180 m behind the wing moves the lift by ~1e-6; a wake cut at the
+    // 61 rows (30 m) would move it by ~1e-3.
+    let near = |a: &UnsteadySolver, b: &UnsteadySolver, tol: f64| {
+        let (x, y) = (a.loads().cl, b.loads().cl);
+        assert!((x / y - 1.0).abs() < tol, "{x} {y}");
+    };
+    near(&closed, &every_row, 1e-5);
+    near(&untruncated, &every_row, 1e-5);
+    near(&huge, &every_row, 1e-4);
+    // The marching goes on from it as from every row: a pitch step, then two more steps.
+    let (mut a, mut b) = (every_row, closed);
+    for s in [&mut a, &mut b] {
+        s.advance(0.025, &[0.0, 0.01], &[0.0, 0.4]).unwrap();
+        s.advance(0.025, &[0.0, 0.01], &[0.0, 0.0]).unwrap();
+        s.advance(0.025, &[0.0, 0.01], &[0.0, 0.0]).unwrap();
+    }
+    assert_eq!((ring_rows(&a), ring_rows(&b)), (360, 64));
+    near(&a, &b, 1e-5);
+}
+
 #[test]
 fn a_wing_and_a_tail_interact_through_the_wake() {
     let mut tail = SurfaceSpec::rectangular(1.0, 0.5, 2, 4);

@@ -530,8 +530,13 @@ impl UnsteadySolver {
         self.pressure_jump = pressure_jump;
     }
 
-    /// A flat steady wake behind each trailing edge along the free stream: rows at `spacing`
-    /// (truncated to `max_wake_rows` when set), else near rows and one long closing row.
+    /// A flat steady wake behind each trailing edge along the free stream: `max_wake_rows` rows
+    /// at `spacing` when set, else near rows and one long closing row. A set wake longer than
+    /// that untruncated one is built the same way, near rows and one closing row, to its full
+    /// length: its rings all carry the trailing-edge circulation, so the merged row is the same
+    /// vortex lines (exactly, on the flat wake), and a huge row count asked as "no truncation"
+    /// does not cost a huge start wake. The closing row is dropped once the shed rows fill
+    /// `max_wake_rows`.
     fn steady_wake(&self, placed: &Placed, spacing: f64) -> Vec<WakeSheet> {
         let span = self
             .config
@@ -539,13 +544,18 @@ impl UnsteadySolver {
             .iter()
             .map(|s| s.span_m + s.root_chord_m)
             .fold(0.0, f64::max);
+        let closed = |far_length: f64| {
+            let mut l = vec![spacing; STEADY_NEAR_ROWS];
+            l.push(far_length);
+            l
+        };
+        let untruncated_length = STEADY_NEAR_ROWS as f64 * spacing + STEADY_FAR_LENGTH * span;
         let lengths: Vec<f64> = match self.config.max_wake_rows {
-            Some(rows) => vec![spacing; rows],
-            None => {
-                let mut l = vec![spacing; STEADY_NEAR_ROWS];
-                l.push(STEADY_FAR_LENGTH * span);
-                l
+            Some(rows) if rows as f64 * spacing > untruncated_length => {
+                closed((rows - STEADY_NEAR_ROWS) as f64 * spacing)
             }
+            Some(rows) => vec![spacing; rows],
+            None => closed(STEADY_FAR_LENGTH * span),
         };
         self.body
             .surfaces
