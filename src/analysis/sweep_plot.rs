@@ -1,6 +1,8 @@
 //! Growth rate and frequency against speed, the picture of a flutter search, as a PNG.
 
 use crate::analysis::flutter_search::FlutterResult;
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -89,9 +91,9 @@ pub(crate) fn padded_range(
 /// A white 900 x 800 picture with a title, and its top and bottom panels: the first area is the
 /// whole picture, to present when drawn.
 pub(crate) type Panels<'a> = (
-    DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>,
-    DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>,
-    DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>,
+    DrawingArea<BitMapBackend<'a>, Shift>,
+    DrawingArea<BitMapBackend<'a>, Shift>,
+    DrawingArea<BitMapBackend<'a>, Shift>,
 );
 
 /// Draw the canvas of a two-panel plot at `path` under `title` ([`Panels`]).
@@ -106,6 +108,33 @@ pub(crate) fn titled_panels<'a>(
     let root = root.titled(title, ("sans-serif", title_size))?;
     let (top, bottom) = root.split_vertically(370);
     Ok((root, top, bottom))
+}
+
+/// A panel's chart with linear axes, speed (m/s) across and a value up.
+pub(crate) type SpeedChart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The chart of one panel of a two-panel plot ([`titled_panels`]): `speeds` across and
+/// `values` up (each as low, high), the mesh drawn and its axes labelled.
+pub(crate) fn speed_chart<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    speeds: (f64, f64),
+    values: (f64, f64),
+    speed_label: &str,
+    value_label: &str,
+) -> Result<SpeedChart<'a, 'b>, Box<dyn std::error::Error>> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(72)
+        .build_cartesian_2d(speeds.0..speeds.1, values.0..values.1)?;
+    chart
+        .configure_mesh()
+        .x_desc(speed_label)
+        .y_desc(value_label)
+        .label_style(("sans-serif", 16))
+        .draw()?;
+    Ok(chart)
 }
 
 fn draw(
@@ -142,17 +171,7 @@ fn draw(
             series.iter().map(|s| s.1),
             marker.is_some_and(|m| m.1 == 0.0),
         );
-        let mut chart = ChartBuilder::on(&area)
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(72)
-            .build_cartesian_2d(speeds.0..speeds.1, values.0..values.1)?;
-        chart
-            .configure_mesh()
-            .x_desc(&labels.speed_axis)
-            .y_desc(y_label.as_str())
-            .label_style(("sans-serif", 16))
-            .draw()?;
+        let mut chart = speed_chart(&area, speeds, values, &labels.speed_axis, y_label)?;
         if values.0 < 0.0 && values.1 > 0.0 {
             chart.draw_series(LineSeries::new(
                 [(speeds.0, 0.0), (speeds.1, 0.0)],

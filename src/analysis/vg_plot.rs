@@ -1,7 +1,9 @@
 //! V-g and V-f diagrams of every mode of a linear flutter analysis, as a PNG.
 
 use crate::analysis::linear_flutter::LinearFlutterResult;
-use crate::analysis::sweep_plot::{padded_range, titled_panels, write_png_atomically, PlotError};
+use crate::analysis::sweep_plot::{
+    padded_range, speed_chart, titled_panels, write_png_atomically, PlotError,
+};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -34,17 +36,7 @@ fn draw(
     for (area, y_label, pick, is_damping) in panels {
         let all = points.iter().flat_map(|p| p.roots.iter().map(pick));
         let values = padded_range(all.filter(|v| v.is_finite()), true);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(72)
-            .build_cartesian_2d(speeds.0..speeds.1, values.0..values.1)?;
-        chart
-            .configure_mesh()
-            .x_desc("U (m/s)")
-            .y_desc(y_label)
-            .label_style(("sans-serif", 16))
-            .draw()?;
+        let mut chart = speed_chart(&area, speeds, values, "U (m/s)", y_label)?;
         if is_damping {
             chart.draw_series(LineSeries::new(
                 [(speeds.0, 0.0), (speeds.1, 0.0)],
