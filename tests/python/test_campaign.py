@@ -122,6 +122,47 @@ def test_parallel_equals_serial(tmp_path, repo, fmu_dir):
                 assert float(row[column]) == parallel[row["run_id"]][column]
 
 
+def attempt_in_progress(folder: Path, worker_pids: set[int]) -> int | None:
+    """The worker pid of the run in ``folder`` if its only attempt started on one of
+    ``worker_pids`` and has not written its row, else None."""
+    # The line is written after the file is made: an empty or partial one is not there yet.
+    lines = (folder / "attempts.log").read_text().splitlines()
+    fields = lines[0].split() if len(lines) == 1 else []
+    if len(fields) >= 3 and fields[2].isdigit() and int(fields[2]) in worker_pids:
+        if not (folder / "row.json").exists():
+            return int(fields[2])
+    return None
+
+
+def stopped(pid: int) -> bool:
+    """Every thread of process ``pid`` is stopped (state T, Linux /proc)."""
+    for stat in Path(f"/proc/{pid}/task").glob("*/stat"):
+        # The state follows the parenthesized command name, which may hold spaces.
+        if stat.read_text().rpartition(")")[2].split()[0] not in ("T", "t"):
+            return False
+    return True
+
+
+def stop_a_worker_mid_run(out: Path, worker_pids: set[int], timeout: float) -> tuple[Path, int]:
+    """Freeze (SIGSTOP) the worker of a run in progress and return (run folder, worker pid) once
+    the run is seen unfinished while its worker cannot move: however slow the machine, a kill
+    then lands in the middle of that run, not after it finished nor in the next one. A run that
+    finished before its worker stopped lets the worker go on (SIGCONT), and the search goes on."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        for log in (out / "runs").glob("*/attempts.log"):
+            pid = attempt_in_progress(log.parent, worker_pids)
+            if pid is None:
+                continue
+            os.kill(pid, signal.SIGSTOP)
+            wait_for(lambda: stopped(pid), 30, f"worker {pid} to stop")
+            if attempt_in_progress(log.parent, worker_pids) == pid:
+                return log.parent, pid
+            os.kill(pid, signal.SIGCONT)
+        time.sleep(0.05)
+    pytest.fail("timed out waiting for a run in progress")
+
+
 def test_killed_worker_is_retried_once(tmp_path, repo, fmu_dir):
     """SIGKILL of a worker process in the middle of a run: Dask reruns the lost run on a worker
     (the nanny restarts the dead one), every run completes, and each appears once."""
@@ -133,19 +174,8 @@ def test_killed_worker_is_retried_once(tmp_path, repo, fmu_dir):
         with Client(cluster) as client:
             worker_pids = set(client.run(os.getpid).values())
         proc = start_campaign(path, "--out", out, "--scheduler", cluster.scheduler_address)
-
-        def running():
-            """(folder, worker pid) of a run in progress whose worker is one of ours."""
-            for log in (out / "runs").glob("*/attempts.log"):
-                if not (log.parent / "row.json").exists():
-                    pid = int(log.read_text().split()[2])
-                    if pid in worker_pids:
-                        return log.parent, pid
-            return None
-
         wait_for(lambda: (out / "runs").is_dir() and len(list((out / "runs").glob("*/row.json"))) >= 2, 120, "two finished runs")
-        wait_for(running, 60, "a run in progress")
-        victim_folder, victim = running()
+        victim_folder, victim = stop_a_worker_mid_run(out, worker_pids, 60)
         os.kill(victim, signal.SIGKILL)
         stdout, stderr = proc.communicate(timeout=240)
     assert proc.returncode == 0, stderr
