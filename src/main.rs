@@ -48,7 +48,21 @@ enum Command {
     Gust(cli::gust::Args),
 }
 
+/// Let a closed stdout end the process quietly, as it ends any Unix filter: the Rust runtime
+/// ignores SIGPIPE, so without this `uvlm-fmu flutter --json | head -c 100` would make the next
+/// `println!` panic with "Broken pipe". With the default action the process stops at that write
+/// (exit by SIGPIPE, status 141 in a shell), with nothing on stderr.
+fn stop_quietly_on_closed_stdout() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in main, before any thread starts; SIG_DFL is a valid action
+    // for SIGPIPE, and the previous action returned is not needed.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() {
+    stop_quietly_on_closed_stdout();
     let cli = Cli::parse();
     let result = match cli.command {
         None => cli::default_case::run(cli.stop),

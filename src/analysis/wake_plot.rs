@@ -67,11 +67,15 @@ fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 
 /// Draw the wing (its bound lattices, mirrored when the case is symmetric) and its wake as
 /// `solver` holds them now, seen from `view`, into a PNG at `path` (see [`plot_panel_sets`]).
+/// With `near_wake_rows`, only that many ring rows of each wake sheet, those nearest the
+/// trailing edge, are drawn: an untruncated wake is hundreds of chords long, and drawn whole it
+/// shrinks the wing to a dot.
 pub fn plot_wing_and_wake(
     path: &Path,
     solver: &UnsteadySolver,
     title: &str,
     view: ObliqueView,
+    near_wake_rows: Option<usize>,
 ) -> Result<(), PlotError> {
     let with_images = |grids: Vec<LatticeGrid>| {
         let mut parts: Vec<PanelSet> = grids.iter().map(PanelSet::from_grid).collect();
@@ -84,10 +88,30 @@ pub fn plot_wing_and_wake(
     plot_panel_sets(
         path,
         &with_images(solver.bound_lattice()),
-        &with_images(solver.wake_lattice()),
+        &with_images(
+            solver
+                .wake_lattice()
+                .into_iter()
+                .map(|sheet| match near_wake_rows {
+                    Some(rows) => near_wake(sheet, rows),
+                    None => sheet,
+                })
+                .collect(),
+        ),
         title,
         view,
     )
+}
+
+/// The first `ring_rows` rows of rings of a wake sheet (row 0 on the trailing edge).
+fn near_wake(mut sheet: LatticeGrid, ring_rows: usize) -> LatticeGrid {
+    let node_rows = sheet.rows.min(ring_rows + 1);
+    sheet.nodes.truncate(node_rows * sheet.cols);
+    sheet
+        .gamma
+        .truncate(node_rows.saturating_sub(1) * (sheet.cols - 1));
+    sheet.rows = node_rows;
+    sheet
 }
 
 /// Draw `wing` and `wake` panel sets seen from `view` into a PNG at `path`, written
@@ -196,7 +220,9 @@ fn draw(
     let root =
         BitMapBackend::new(path, (plot_width + bar_width, plot_height + 50)).into_drawing_area();
     root.fill(&WHITE)?;
-    let root = root.titled(title, ("sans-serif", 22))?;
+    // A long title gets a smaller font rather than being cut at the picture's edge.
+    let title_size = 22.0f64.min(2900.0 / title.chars().count().max(1) as f64);
+    let root = root.titled(title, ("sans-serif", title_size))?;
     let (scene, bar) = root.split_horizontally(plot_width);
     let mut chart = ChartBuilder::on(&scene).build_cartesian_2d(u0..u1, v0..v1)?;
     let g_max = panels
@@ -301,6 +327,24 @@ mod tests {
         assert!(e.to_string().contains("out of range"), "{e}");
         let nan = square(0.0, f64::NAN);
         assert!(gather_panels(&[], &[nan], &Camera::new(ObliqueView::default())).is_err());
+    }
+
+    #[test]
+    fn the_near_wake_keeps_the_rows_behind_the_trailing_edge() {
+        let (rows, cols) = (5, 3);
+        let sheet = LatticeGrid {
+            surface: "wing".into(),
+            rows,
+            cols,
+            nodes: (0..rows * cols).map(|k| [k as f64, 0.0, 0.0]).collect(),
+            gamma: (0..(rows - 1) * (cols - 1)).map(|k| k as f64).collect(),
+            pressure_jump_pa: Vec::new(),
+        };
+        let near = near_wake(sheet.clone(), 2);
+        assert_eq!((near.rows, near.nodes.len()), (3, 9));
+        assert_eq!(near.gamma, [0.0, 1.0, 2.0, 3.0]);
+        assert_eq!(near.nodes[8], [8.0, 0.0, 0.0]);
+        assert_eq!(near_wake(sheet.clone(), 10), sheet);
     }
 
     #[test]

@@ -21,7 +21,7 @@ use uvlm_fmu::modeset::ModeSet;
 use uvlm_fmu::output::csv::CsvWriter;
 use uvlm_fmu::output::npz::write_npz;
 use uvlm_fmu::output::plot::{plot_time_histories, Series};
-use uvlm_fmu::vlm::{SurfaceSpec, UvlmConfig, WakeModel};
+use uvlm_fmu::vlm::{SurfaceSpec, UnsteadySolver, UvlmConfig, WakeModel};
 
 /// How the flutter boundary is found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -99,6 +99,11 @@ pub struct Args {
     /// elevation (degrees); default 225 25 (from above, ahead and to the left).
     #[arg(long, num_args = 2, value_names = ["AZ", "EL"], allow_negative_numbers = true)]
     view_deg: Option<Vec<f64>>,
+    /// With --history-at: the length of wake the picture draws, in root chords of free-stream
+    /// travel behind the trailing edge (the rows shed over the last C c / U seconds); the VTK
+    /// series holds all of it. An untruncated wake drawn whole would shrink the wing to a dot.
+    #[arg(long, value_name = "C", default_value_t = 10.0)]
+    picture_wake_chords: f64,
     /// With --history-at: write a VTK frame of wing and wake every this many steps (0: none).
     #[arg(long, default_value_t = 0)]
     vtk_every: usize,
@@ -119,7 +124,7 @@ impl Args {
             (None, Some(path)) => elastic_wing_case(path, self.semispan, self.chord)?,
             (None, None) => anyhow::bail!("give --case FILE or --mode-set FILE --chord C"),
         };
-        self.lattice.apply(&mut case);
+        self.lattice.apply(&mut case)?;
         if let Some(rho) = self.density {
             case.aero.density_kg_m3 = rho;
         }
@@ -573,6 +578,12 @@ fn history(case: &AeroelasticCase, speed: f64, args: &Args) -> anyhow::Result<()
     let structure = case.resolve_structure()?;
     let (mut run, dt) = case.coupled_run(&structure, speed)?;
     let steps = case.steps(dt);
+    let chords = args.picture_wake_chords;
+    if !(chords.is_finite() && chords > 0.0) {
+        anyhow::bail!("--picture-wake-chords {chords} must be a positive number of chords");
+    }
+    // One wake row a step, each U dt long as shed.
+    let drawn_rows = (chords * case.aero.surfaces[0].root_chord_m / (speed * dt)).ceil();
     println!("{} at {speed} m/s: {steps} steps of {dt:.5} s", case.name);
     let mut vtk = (args.vtk_every > 0)
         .then(|| VtkSeries::create(&args.out.join("vtk"), "wing"))
@@ -586,12 +597,20 @@ fn history(case: &AeroelasticCase, speed: f64, args: &Args) -> anyhow::Result<()
         }
         Ok(())
     })?;
+    println!("{}", wake_size(run.aero()));
     let wake_png = args.out.join("wake.png");
+    let all_rows = run.aero().wake_lattice().iter().map(|w| w.rows - 1).max();
+    let drawn = match all_rows {
+        Some(rows) if (rows as f64) > drawn_rows => {
+            format!(" (the first {drawn_rows} of its {rows} rows drawn)")
+        }
+        _ => String::new(),
+    };
     plot_wing_and_wake(
         &wake_png,
         run.aero(),
         &format!(
-            "{} at {speed} m/s, t = {:.3} s: circulation, {:?} wake",
+            "{} at {speed} m/s, t = {:.3} s: circulation, {:?} wake{drawn}",
             case.name,
             run.aero().time(),
             case.aero.wake
@@ -603,6 +622,7 @@ fn history(case: &AeroelasticCase, speed: f64, args: &Args) -> anyhow::Result<()
             },
             _ => ObliqueView::default(),
         },
+        Some(drawn_rows as usize),
     )?;
     println!("wrote {}", wake_png.display());
     let names = structure.coordinate_names();
@@ -621,6 +641,23 @@ fn history(case: &AeroelasticCase, speed: f64, args: &Args) -> anyhow::Result<()
         );
     }
     Ok(())
+}
+
+/// The wake's size now, what each free-wake step's Biot-Savart sums grow with: its longest
+/// sheet in ring rows, its rings and vortex segments (counted once: a symmetric case's mirror
+/// image doubles what the sums see).
+fn wake_size(solver: &UnsteadySolver) -> String {
+    let (mut rows, mut rings, mut segments) = (0, 0, 0);
+    for sheet in solver.wake_lattice() {
+        rows = rows.max(sheet.rows - 1);
+        rings += sheet.gamma.len();
+        // Spanwise segments on every node row, chordwise ones between node rows.
+        segments += sheet.rows * (sheet.cols - 1) + (sheet.rows - 1) * sheet.cols;
+    }
+    format!(
+        "wake at t = {:.3} s: {rows} ring rows, {rings} rings, {segments} vortex segments",
+        solver.time()
+    )
 }
 
 fn write_history(

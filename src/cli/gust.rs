@@ -92,7 +92,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let lengths = parse_lengths(&args.lengths)?;
     let design = design_velocity(args)?;
     let mut case = AeroelasticCase::load(&args.case)?;
-    args.lattice.apply(&mut case);
+    args.lattice.apply(&mut case)?;
     case.validate()?;
     let speed = args
         .speed

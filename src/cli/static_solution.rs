@@ -40,7 +40,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(rho) = args.density {
         case.aero.density_kg_m3 = rho;
     }
-    args.lattice.apply(&mut case);
+    args.lattice.apply(&mut case)?;
     let ResolvedStructure::Modal(modes) = case.resolve_structure()? else {
         anyhow::bail!(
             "case {}: the static solution needs an elastic wing (a mode_set or beam structure)",

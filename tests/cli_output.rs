@@ -1,0 +1,139 @@
+//! What the `uvlm-fmu` command does with its streams and options, end to end: a closed stdout
+//! ends it quietly, a bad `--wake-rows` is one error line naming the option, `none` runs an
+//! untruncated wake.
+
+use std::process::{Command, Stdio};
+
+const EXE: &str = env!("CARGO_BIN_EXE_uvlm-fmu");
+
+fn case(name: &str) -> String {
+    format!("{}/examples/cases/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `uvlm-fmu ... | head -c 0`: the reader is gone before the first line. The command stops at
+/// that write as a Unix filter does (by SIGPIPE) or succeeds, with nothing on stderr; before,
+/// `println!` panicked with "Broken pipe".
+#[test]
+fn a_closed_stdout_ends_the_command_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let beam = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/goland_beam.json");
+    let elastic = case("elastic_above.json");
+    let runs = [
+        vec![
+            "modes",
+            "--beam",
+            beam,
+            "--modes",
+            "2",
+            "--stations",
+            "21",
+            "--out",
+        ],
+        vec![
+            "flutter", "--case", &elastic, "--count", "3", "--json", "--out",
+        ],
+    ];
+    for args in runs {
+        let mut child = Command::new(EXE)
+            .args(&args)
+            .arg(dir.path().join(args[0]))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let done = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert!(stderr.is_empty(), "{}: {stderr}", args[0]);
+        use std::os::unix::process::ExitStatusExt;
+        assert!(
+            done.status.success() || done.status.signal() == Some(libc::SIGPIPE),
+            "{}: {:?}",
+            args[0],
+            done.status
+        );
+    }
+}
+
+#[test]
+fn a_bad_wake_row_count_is_one_line_naming_the_option() {
+    for bad in ["0", "-3", "forty", "4.5"] {
+        let done = Command::new(EXE)
+            .args([
+                "static",
+                "--case",
+                &case("elastic_above.json"),
+                "--wake-rows",
+                bad,
+            ])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(1), "{bad}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{bad}: {stderr}");
+        assert!(
+            stderr.starts_with("uvlm-fmu: error: --wake-rows") && stderr.contains(bad),
+            "{bad}: {stderr}"
+        );
+    }
+}
+
+/// `--wake-rows none` on a 40-row case: the free wake keeps every row it sheds, 60 near rows
+/// and the closing row of the steady start plus one a step; 40 rows cut it back.
+#[test]
+fn wake_rows_none_keeps_every_shed_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let wake = |rows: &str| {
+        let done = Command::new(EXE)
+            .args([
+                "flutter",
+                "--case",
+                &case("elastic_above.json"),
+                "--history-at",
+                "--free-wake",
+                "--duration",
+                "0.05",
+                "--wake-rows",
+                rows,
+                "--out",
+            ])
+            .arg(dir.path().join(rows))
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&done.stdout).into_owned();
+        assert!(
+            done.status.success(),
+            "{stdout}{}",
+            String::from_utf8_lossy(&done.stderr)
+        );
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with("wake at t ="))
+            .unwrap_or_else(|| panic!("no wake size in {stdout}"))
+            .to_string();
+        let steps: usize = stdout
+            .split(" steps of ")
+            .next()
+            .and_then(|head| head.rsplit(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("no step count in {stdout}"));
+        (line, steps)
+    };
+    let (untruncated, steps) = wake("none");
+    assert!((32..=33).contains(&steps), "{steps}");
+    // 10 spanwise panels: rows x 10 rings, rows x 21 + 11 segments.
+    let rows = 61 + steps;
+    assert!(
+        untruncated.contains(&format!(
+            ": {rows} ring rows, {} rings, {} vortex segments",
+            rows * 10,
+            rows * 21 + 10
+        )),
+        "{untruncated}"
+    );
+    let (truncated, _) = wake("40");
+    assert!(
+        truncated.contains(": 40 ring rows, 400 rings, 850 vortex segments"),
+        "{truncated}"
+    );
+}
