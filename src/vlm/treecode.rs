@@ -60,6 +60,11 @@ const FEWEST_EXPANDED: usize = 12;
 /// breaks even near 1e7, where the core clearance keeps most of a short wake near.
 pub const CROSSOVER_PAIRS: f64 = 1.0e7;
 
+/// Fewest targets for the treecode under [`WakeSummation::Auto`]: building the source tree and
+/// its moments costs about as much as summing a few hundred targets directly (the control points
+/// and bound legs of a wing are summed directly).
+pub const FEWEST_TREE_TARGETS: usize = 1024;
+
 /// Opening angle and expansion order of the treecode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TreeParameters {
@@ -159,7 +164,8 @@ pub fn add_lattice_velocity(
     out: &mut [[f64; 3]],
 ) {
     let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
-    let large = (segments as f64) * (points.len() as f64) >= CROSSOVER_PAIRS;
+    let large = (segments as f64) * (points.len() as f64) >= CROSSOVER_PAIRS
+        && points.len() >= FEWEST_TREE_TARGETS;
     let tree = match config.wake_summation {
         WakeSummation::Direct => None,
         WakeSummation::Auto if !large => None,
@@ -335,79 +341,111 @@ struct Tree {
 impl Tree {
     /// The tree of `positions`; with `segments`, boxes enclose both ends of each segment.
     fn build(positions: Vec<[f64; 3]>, segments: Option<&SegmentSet>, leaf: usize) -> Self {
-        let n = positions.len();
-        let mut tree = Tree {
-            nodes: Vec::with_capacity(4 * n / leaf + 2),
-            order: (0..n).collect(),
+        let mut order: Vec<usize> = (0..positions.len()).collect();
+        let nodes = subtree(&positions, segments, &mut order, 0, leaf);
+        let leaves = (0..nodes.len())
+            .filter(|&id| nodes[id].children.is_none())
+            .collect();
+        Tree {
+            nodes,
+            order,
             positions,
-            leaves: Vec::new(),
-        };
-        let mut stack = vec![(0, n, usize::MAX)];
-        while let Some((begin, end, parent)) = stack.pop() {
-            let id = tree.nodes.len();
-            let (lo, hi) = tree.bounds(begin, end, segments);
-            tree.nodes.push(Node {
-                lo,
-                hi,
-                begin,
-                end,
-                children: None,
-            });
-            if parent != usize::MAX {
-                let siblings = tree.nodes[parent].children.get_or_insert([usize::MAX; 2]);
-                let slot = usize::from(siblings[0] != usize::MAX);
-                siblings[slot] = id;
-            }
-            if end - begin <= leaf {
-                tree.leaves.push(id);
-                continue;
-            }
-            // Split the positions' own extent along its longest side, at the median.
-            let (plo, phi) = tree.bounds(begin, end, None);
-            let axis = (0..3)
-                .max_by(|&a, &b| (phi[a] - plo[a]).total_cmp(&(phi[b] - plo[b])))
-                .expect("three axes");
-            let mid = begin + (end - begin) / 2;
-            let positions = &tree.positions;
-            tree.order[begin..end].select_nth_unstable_by(mid - begin, |&i, &j| {
-                positions[i][axis]
-                    .total_cmp(&positions[j][axis])
-                    .then(i.cmp(&j))
-            });
-            // Second child pushed first: children are numbered, and leaves listed, in order.
-            stack.push((mid, end, id));
-            stack.push((begin, mid, id));
+            leaves,
         }
-        tree
     }
+}
 
-    /// Bounding box of items `begin..end`: of their positions, or of the segments' ends.
-    fn bounds(
-        &self,
-        begin: usize,
-        end: usize,
-        segments: Option<&SegmentSet>,
-    ) -> ([f64; 3], [f64; 3]) {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        let mut take = |p: [f64; 3]| {
-            for d in 0..3 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
-            }
-        };
-        for &k in &self.order[begin..end] {
-            match segments {
-                Some(s) => {
-                    let (a, b) = segment_ends(s, k);
-                    take(a);
-                    take(b);
-                }
-                None => take(self.positions[k]),
-            }
+/// Items that a subtree splits into two halves built in parallel: below, one thread builds it.
+const PARALLEL_SUBTREE: usize = 8192;
+
+/// The nodes of the subtree over `order` (items at positions `first..` of the tree order),
+/// numbered in preorder from 0 (children after their parent, the first child's subtree before
+/// the second's), with item ranges in the whole tree's order. Sorts `order` in place.
+fn subtree(
+    positions: &[[f64; 3]],
+    segments: Option<&SegmentSet>,
+    order: &mut [usize],
+    first: usize,
+    leaf: usize,
+) -> Vec<Node> {
+    let n = order.len();
+    // The positions' extent picks the split; a box of segments must also hold their ends,
+    // which a leaf scans and a parent takes from its children.
+    let (plo, phi) = bounds(positions, None, order);
+    let mut root = Node {
+        lo: plo,
+        hi: phi,
+        begin: first,
+        end: first + n,
+        children: None,
+    };
+    if n <= leaf {
+        if segments.is_some() {
+            (root.lo, root.hi) = bounds(positions, segments, order);
         }
-        (lo, hi)
+        return vec![root];
     }
+    // Split along the longest side, at the median (ties by index).
+    let axis = (0..3)
+        .max_by(|&a, &b| (phi[a] - plo[a]).total_cmp(&(phi[b] - plo[b])))
+        .expect("three axes");
+    let mid = n / 2;
+    order.select_nth_unstable_by(mid, |&i, &j| {
+        positions[i][axis]
+            .total_cmp(&positions[j][axis])
+            .then(i.cmp(&j))
+    });
+    let (left, right) = order.split_at_mut(mid);
+    let build = |part: &mut [usize], at: usize| subtree(positions, segments, part, at, leaf);
+    let (left, right) = if n >= PARALLEL_SUBTREE {
+        rayon::join(|| build(left, first), || build(right, first + mid))
+    } else {
+        (build(left, first), build(right, first + mid))
+    };
+    if segments.is_some() {
+        for d in 0..3 {
+            root.lo[d] = left[0].lo[d].min(right[0].lo[d]);
+            root.hi[d] = left[0].hi[d].max(right[0].hi[d]);
+        }
+    }
+    root.children = Some([1, 1 + left.len()]);
+    let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
+    nodes.push(root);
+    for part in [left, right] {
+        let offset = nodes.len();
+        nodes.extend(part.into_iter().map(|mut node| {
+            node.children = node.children.map(|c| c.map(|id| id + offset));
+            node
+        }));
+    }
+    nodes
+}
+
+/// Bounding box of the items `order`: of their positions, or of the segments' ends.
+fn bounds(
+    positions: &[[f64; 3]],
+    segments: Option<&SegmentSet>,
+    order: &[usize],
+) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut take = |p: [f64; 3]| {
+        for d in 0..3 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    };
+    for &k in order {
+        match segments {
+            Some(s) => {
+                let (a, b) = segment_ends(s, k);
+                take(a);
+                take(b);
+            }
+            None => take(positions[k]),
+        }
+    }
+    (lo, hi)
 }
 
 /// Marks a multi-index with no neighbour in the table.
@@ -553,6 +591,35 @@ fn gauss_on_unit_interval(degree: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The moments about `centre` (m) of the segments `range` of `sorted`: for each moment term n,
+/// sum of Gamma (B - A) times the integral along the segment of (centre - y)^n, by Gauss-Legendre
+/// (exact for these polynomials).
+fn segment_moments(
+    terms: &MultiIndices,
+    sorted: &SegmentSet,
+    range: std::ops::Range<usize>,
+    centre: [f64; 3],
+) -> Vec<[f64; 3]> {
+    let count = terms.moment_count;
+    let rule = gauss_on_unit_interval(terms.degree[count - 1]);
+    let mut moments = vec![[0.0; 3]; count];
+    let mut power = vec![0.0; count];
+    for k in range {
+        let (a, b) = segment_ends(sorted, k);
+        let element: [f64; 3] = std::array::from_fn(|d| sorted.gamma[k] * (b[d] - a[d]));
+        for &(t, w) in &rule {
+            let h = std::array::from_fn(|d| centre[d] - (a[d] + t * (b[d] - a[d])));
+            terms.monomials(h, &mut power);
+            for (m, &p) in moments.iter_mut().zip(&power) {
+                for d in 0..3 {
+                    m[d] += w * p * element[d];
+                }
+            }
+        }
+    }
+    moments
+}
+
 /// The multipole moments of every source box about its centre: `moment_count` vectors per node.
 struct Moments {
     count: usize,
@@ -566,31 +633,13 @@ impl Moments {
             count,
             values: vec![[0.0; 3]; count * sources.nodes.len()],
         };
-        let rule = gauss_on_unit_interval(terms.degree[count - 1]);
         // Leaves from their segments, in parallel.
         let leaf_moments: Vec<Vec<[f64; 3]>> = sources
             .leaves
             .par_iter()
             .map(|&leaf| {
                 let node = &sources.nodes[leaf];
-                let c = node.centre();
-                let mut m = vec![[0.0; 3]; count];
-                let mut power = vec![0.0; count];
-                for k in node.begin..node.end {
-                    let (a, b) = segment_ends(sorted, k);
-                    let element: [f64; 3] =
-                        std::array::from_fn(|d| sorted.gamma[k] * (b[d] - a[d]));
-                    for &(t, w) in &rule {
-                        let h = std::array::from_fn(|d| c[d] - (a[d] + t * (b[d] - a[d])));
-                        terms.monomials(h, &mut power);
-                        for (m, &p) in m.iter_mut().zip(&power) {
-                            for d in 0..3 {
-                                m[d] += w * p * element[d];
-                            }
-                        }
-                    }
-                }
-                m
+                segment_moments(terms, sorted, node.begin..node.end, node.centre())
             })
             .collect();
         for (&leaf, m) in sources.leaves.iter().zip(leaf_moments) {
@@ -934,4 +983,126 @@ fn norm(a: [f64; 3]) -> f64 {
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vlm::kernel::{add_induced_velocity, SINGLE_PRECISION_TOLERANCE};
+
+    /// `n` segments of varied length, direction and circulation inside the unit cube.
+    fn cluster(n: usize) -> SegmentSet {
+        let mut s = SegmentSet::default();
+        for k in 0..n {
+            let t = k as f64;
+            let a = [(0.37 * t).sin(), (0.61 * t).cos(), (0.23 * t).sin()];
+            let b = [
+                a[0] + 0.3 * (1.3 * t).cos(),
+                a[1] + 0.2 * (0.7 * t).sin(),
+                a[2] - 0.25,
+            ];
+            s.push(
+                a.map(|x| 0.5 * x),
+                b.map(|x| 0.5 * x),
+                1.0 + 0.5 * (0.9 * t).cos(),
+            );
+        }
+        s
+    }
+
+    #[test]
+    fn the_expansion_converges_geometrically_with_its_order() {
+        // Targets 4 box radii away in eight directions, against the singular direct sum.
+        let segments = cluster(30);
+        let tree = Tree::build(
+            (0..segments.len())
+                .map(|k| segment_ends(&segments, k).0)
+                .collect(),
+            Some(&segments),
+            SOURCE_LEAF,
+        );
+        let sorted = permuted(&segments, &tree.order);
+        let centre = tree.nodes[0].centre();
+        let radius = tree.nodes[0].radius();
+        let targets: Vec<[f64; 3]> = (0..LANES)
+            .map(|l| {
+                let angle = 0.8 * l as f64;
+                let direction = [angle.cos(), angle.sin(), 0.4 * (2.0 * angle).cos()];
+                let length = norm(direction);
+                std::array::from_fn(|d| centre[d] + 4.0 * radius * direction[d] / length)
+            })
+            .collect();
+        let mut exact = vec![[0.0; 3]; LANES];
+        add_induced_velocity(&segments, &targets, 0.0, &mut exact);
+        let scale = exact.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut errors = Vec::new();
+        for order in 1..=7 {
+            let terms = MultiIndices::new(order);
+            let moments = Moments::of(&tree, &sorted, &terms);
+            let r = std::array::from_fn(|d| std::array::from_fn(|l| targets[l][d] - centre[d]));
+            let v = expansion_at::<f64, LANES>(&terms, r, moments.of_node(0), &mut Vec::new());
+            let error = (0..LANES)
+                .flat_map(|l| (0..3).map(move |d| (l, d)))
+                .map(|(l, d)| (INV_FOUR_PI * v[d][l] - exact[l][d]).abs())
+                .fold(0.0f64, f64::max);
+            errors.push(error / scale);
+        }
+        // theta = 1/4: each order gains at least a factor 2.5 (about 4 in theory).
+        for pair in errors.windows(2) {
+            assert!(pair[1] < pair[0] / 2.5, "{errors:?}");
+        }
+        assert!(errors[6] < 1e-5, "{errors:?}");
+    }
+
+    #[test]
+    fn shifted_moments_equal_the_moments_about_the_parent() {
+        let segments = cluster(3 * SOURCE_LEAF);
+        let midpoints = (0..segments.len())
+            .map(|k| segment_ends(&segments, k).0)
+            .collect();
+        let tree = Tree::build(midpoints, Some(&segments), SOURCE_LEAF);
+        assert!(tree.nodes[0].children.is_some(), "the root is split");
+        let sorted = permuted(&segments, &tree.order);
+        let terms = MultiIndices::new(5);
+        let shifted = Moments::of(&tree, &sorted, &terms);
+        let direct = segment_moments(&terms, &sorted, 0..sorted.len(), tree.nodes[0].centre());
+        let scale = direct.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (s, d) in shifted
+            .of_node(0)
+            .iter()
+            .flatten()
+            .zip(direct.iter().flatten())
+        {
+            assert!((s - d).abs() <= 1e-12 * scale, "{s} against {d}");
+        }
+    }
+
+    #[test]
+    fn single_and_double_precision_trees_agree_within_the_single_tolerance() {
+        let segments = cluster(400);
+        let points: Vec<[f64; 3]> = (0..300)
+            .map(|k| {
+                let t = k as f64;
+                [
+                    2.0 * (0.11 * t).sin(),
+                    2.0 * (0.07 * t).cos(),
+                    0.3 * (0.05 * t).sin(),
+                ]
+            })
+            .collect();
+        let parameters = TreeParameters::for_tolerance(1e-4).expect("served");
+        let run = |precision| {
+            let mut v = vec![[0.0; 3]; points.len()];
+            add_tree_induced_velocity(precision, &segments, &points, 1e-3, parameters, &mut v);
+            v
+        };
+        let (single, double) = (run(Precision::Single), run(Precision::Double));
+        let scale = double.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (s, d) in single.iter().flatten().zip(double.iter().flatten()) {
+            assert!(
+                (s - d).abs() <= 0.1 * SINGLE_PRECISION_TOLERANCE * scale,
+                "{s} against {d}"
+            );
+        }
+    }
 }
