@@ -2,11 +2,12 @@
 //! within the tolerance, bit-identical results, the tolerance's range, and a free-wake run's
 //! loads within ten times the tolerance of the direct run.
 
+use uvlm_fmu::analysis::case::AeroelasticCase;
 use uvlm_fmu::benchmark::cases::{PeerCase, Wake};
 use uvlm_fmu::benchmark::wake_sum::{
     direct_velocity, relative_error, rolled_up_wake_of_size, tree_velocity,
 };
-use uvlm_fmu::vlm::{ShapeBasis, UnsteadySolver, UvlmConfig, WakeSummation};
+use uvlm_fmu::vlm::{ShapeBasis, Spacing, UnsteadySolver, UvlmConfig, WakeModel, WakeSummation};
 
 const TOLERANCES: [f64; 6] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8];
 
@@ -97,10 +98,14 @@ fn case_files_without_the_tolerance_get_the_default() {
 /// Final CL and generalized forces of the AR 4, 4 x 16 free-wake case after 120 steps, its wake
 /// summed as `summation` asks, plus a pitch-plunge oscillation so that every load moves.
 fn free_wake_loads(summation: WakeSummation, tolerance: f64) -> (f64, Vec<f64>) {
-    let case = PeerCase::new(4.0, 4, 16, 120, Wake::Free);
-    let config = peer_config(summation, tolerance);
+    free_wake_loads_of(&peer_config(summation, tolerance), 120)
+}
+
+/// [`free_wake_loads`] for any configuration of the AR 4 wing and number of steps.
+fn free_wake_loads_of(config: &UvlmConfig, steps: usize) -> (f64, Vec<f64>) {
+    let case = PeerCase::new(4.0, 4, 16, steps, Wake::Free);
     let mut solver = UnsteadySolver::new(
-        &config,
+        config,
         ShapeBasis::RigidPitchPlunge {
             elastic_axis_x_m: 0.25,
         },
@@ -133,4 +138,59 @@ fn free_wake_loads_of_the_tree_are_within_ten_tolerances_of_the_direct_run() {
         assert!(close(*t, *d, scale), "Q{} {t} vs {d}", i + 1);
     }
     assert_ne!(cl_tree, cl_direct, "the tree must have run");
+}
+
+#[test]
+fn the_elastic_wing_in_a_free_wake_sums_in_single_precision_and_keeps_its_history() {
+    // The paper's elastic wing above its critical speed (core 1e-4 chord, cosine spacing, a
+    // deforming wing, strong coupling), free wake, 24 steps: the wake nodes and control points
+    // sum in single precision (Auto), the bound legs in double; the modal coordinates stay within
+    // 1e-5 of the exact sums' and every corrector iteration converges. With the legs in single
+    // precision, the rounding of r1 x r2 at each leg's own segment comes back multiplied by
+    // 1 / r_c^2 and the first step's iteration does not converge.
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/cases/elastic_above.json");
+    let history = |summation| {
+        let mut case = AeroelasticCase::load(&path).expect("shipped case");
+        case.aero.wake = WakeModel::Free;
+        case.aero.wake_summation = summation;
+        case.run.duration_s = 24.0 / 640.0;
+        let structure = case.resolve_structure().expect("structure");
+        let speed = case.history_speed_m_s.expect("history speed");
+        case.history_at(&structure, speed)
+            .expect("the coupled run converges")
+    };
+    let (exact, fast) = (history(WakeSummation::Direct), history(WakeSummation::Auto));
+    for (e, f) in exact.q.iter().zip(&fast.q) {
+        let scale = e.iter().fold(0.0f64, |m, q| m.max(q.abs()));
+        for (a, b) in e.iter().zip(f) {
+            assert!((a - b).abs() <= 1e-5 * scale, "q {b} against {a}");
+        }
+    }
+    assert_ne!(exact.q, fast.q, "single precision must have run");
+}
+
+#[test]
+fn single_precision_sums_keep_the_loads_of_a_wing_with_a_tiny_core() {
+    // The case files' core is 1e-4 chord, where rounding errors near a segment are amplified
+    // most: the wake nodes and control points sum in single precision (Auto at the default
+    // tolerance), the bound legs (on their own segments) in double; the loads stay within 1e-5
+    // (legs in single precision miss it).
+    let loads = |summation| {
+        let mut config = peer_config(summation, 1e-4);
+        config.core_radius_m = 1e-4;
+        config.surfaces[0].spanwise_spacing = Spacing::Cosine;
+        free_wake_loads_of(&config, 40)
+    };
+    let (cl_exact, q_exact) = loads(WakeSummation::Direct);
+    let (cl_fast, q_fast) = loads(WakeSummation::Auto);
+    assert!(
+        (cl_fast - cl_exact).abs() <= 1e-5 * cl_exact.abs(),
+        "CL {cl_fast} vs {cl_exact}"
+    );
+    let scale = q_exact.iter().fold(0.0f64, |m, q| m.max(q.abs()));
+    for (i, (f, e)) in q_fast.iter().zip(&q_exact).enumerate() {
+        assert!((f - e).abs() <= 1e-5 * scale, "Q{} {f} vs {e}", i + 1);
+    }
+    assert_ne!(cl_fast, cl_exact, "single precision must have run");
 }

@@ -268,7 +268,9 @@ fn default_wake_tolerance() -> f64 {
 }
 
 impl UvlmConfig {
-    /// The arithmetic of the step's Biot-Savart sums: single precision for a free wake whose
+    /// The arithmetic of the step's Biot-Savart sums at the wake nodes and the control points
+    /// (the bound legs' sums for the loads are always in double precision, see
+    /// [`super::loads`]): single precision for a free wake whose
     /// `wake_tolerance` is at least [`SINGLE_PRECISION_TOLERANCE`] (unless `wake_summation` is
     /// [`WakeSummation::Direct`], the exact reference), double precision otherwise. A prescribed
     /// wake's sums grow only linearly with the steps and stay exact.

@@ -15,7 +15,7 @@
 use super::config::UvlmConfig;
 use super::geometry::vec3::{add, cross, dot, norm, scale, sub};
 use super::geometry::BodyLattice;
-use super::kernel::VortexGrid;
+use super::kernel::{Precision, VortexGrid};
 use super::kinematics::ShapeBasis;
 use super::treecode::add_lattice_velocity;
 use serde::{Deserialize, Serialize};
@@ -124,7 +124,16 @@ pub(crate) fn leg_relative_velocity(
             sub([config.freestream_m_s, 0.0, 0.0], body_v)
         })
         .collect();
-    add_lattice_velocity(config, all_grids, &midpoints, &mut velocity);
+    // Double precision always: each leg's midpoint lies on its own segment and, at the trailing
+    // edge, on the wake's first edge, where single precision's rounding of r1 x r2 (about 1e-7
+    // of |r|^2) would come back multiplied by 1 / r_c^2 instead of vanishing.
+    add_lattice_velocity(
+        config,
+        Precision::Double,
+        all_grids,
+        &midpoints,
+        &mut velocity,
+    );
     velocity
 }
 

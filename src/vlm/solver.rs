@@ -363,7 +363,8 @@ impl UnsteadySolver {
         let mut velocity = vec![[self.config.freestream_m_s, 0.0, 0.0]; points.len()];
         if self.config.wake == WakeModel::Free {
             let grids = self.all_grids(&self.placed, &self.gamma, &self.wakes);
-            add_lattice_velocity(&self.config, &grids, &points, &mut velocity);
+            let precision = self.config.summation_precision();
+            add_lattice_velocity(&self.config, precision, &grids, &points, &mut velocity);
             if let Some(gust) = &self.gust {
                 for (v, p) in velocity.iter_mut().zip(&points) {
                     v[2] += gust.vertical_velocity(p[0], self.time_s);
@@ -714,7 +715,14 @@ pub(super) fn no_penetration_rhs(
             }
         }
     }
-    add_lattice_velocity(config, grids, &placed.control_points, &mut velocity);
+    let precision = config.summation_precision();
+    add_lattice_velocity(
+        config,
+        precision,
+        grids,
+        &placed.control_points,
+        &mut velocity,
+    );
     velocity
         .iter()
         .zip(&placed.normals)

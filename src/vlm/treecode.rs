@@ -97,7 +97,9 @@ impl TreeParameters {
 /// which the expansion leaves out. The segment law's core acts along each segment's whole line
 /// (the velocity is scaled by d^2 / (d^2 + r_c^2) of the distance d to the line), so a box far
 /// away is off by about r_c / distance of its velocity at targets near the extensions of its
-/// segments: the tighter tolerances keep boxes much farther away in core radii.
+/// segments: the tighter tolerances keep boxes much farther away in core radii (with the 0.03
+/// chord core of the peer cases, so far that from 1e-6 on the treecode is no faster than the
+/// direct sum; with the 1e-4 chord core of most case files the clearance costs nothing).
 pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
     (
         1e-3,
@@ -127,16 +129,16 @@ pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
         1e-6,
         TreeParameters {
             theta: 0.4,
-            order: 5,
-            core_clearance: 300.0,
+            order: 6,
+            core_clearance: 1000.0,
         },
     ),
     (
         1e-7,
         TreeParameters {
-            theta: 0.4,
-            order: 6,
-            core_clearance: 600.0,
+            theta: 0.35,
+            order: 7,
+            core_clearance: 1500.0,
         },
     ),
     (
@@ -144,21 +146,23 @@ pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
         TreeParameters {
             theta: 0.35,
             order: 7,
-            core_clearance: 1000.0,
+            core_clearance: 3000.0,
         },
     ),
 ];
 
-/// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, as
-/// `config` asks (its core radius, `wake_tolerance`, `wake_summation` and
-/// [`UvlmConfig::summation_precision`]): the treecode where the tolerance allows it and, for
-/// [`WakeSummation::Auto`], the problem has at least [`CROSSOVER_PAIRS`] segment-target pairs;
-/// else the direct kernel ([`add_grid_induced_velocity_in`]).
+/// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, in
+/// `precision` (the solver passes [`UvlmConfig::summation_precision`] where single precision is
+/// safe), as `config` asks (its core radius, `wake_tolerance` and `wake_summation`): the treecode
+/// where the tolerance allows it and, for [`WakeSummation::Auto`], the problem has at least
+/// [`CROSSOVER_PAIRS`] segment-target pairs and [`FEWEST_TREE_TARGETS`] targets; else the direct
+/// kernel ([`add_grid_induced_velocity_in`]).
 ///
 /// # Panics
 /// If `points` and `out` differ in length (a programming error).
 pub fn add_lattice_velocity(
     config: &UvlmConfig,
+    precision: Precision,
     grids: &[VortexGrid],
     points: &[[f64; 3]],
     out: &mut [[f64; 3]],
@@ -171,7 +175,6 @@ pub fn add_lattice_velocity(
         WakeSummation::Auto if !large => None,
         _ => TreeParameters::for_tolerance(config.wake_tolerance),
     };
-    let precision = config.summation_precision();
     match tree {
         None => add_grid_induced_velocity_in(precision, grids, points, config.core_radius_m, out),
         Some(parameters) => {
