@@ -533,6 +533,7 @@ fn carrying_length2(nodes: &[[f64; 3]], a: usize, b: usize, gamma: f64) -> f64 {
 /// any rounding, so a wake far downstream of the origin loses nothing to its coordinates.
 pub(super) trait Real:
     Copy
+    + Default
     + PartialOrd
     + std::ops::Add<Output = Self>
     + std::ops::Sub<Output = Self>

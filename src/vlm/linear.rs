@@ -331,16 +331,15 @@ impl LinearizedLattice {
                 }
             })
             .collect();
-        let jacobians = LoadJacobians::new(
+        let reference = Reference {
             config,
-            &body,
+            body: &body,
             basis,
-            reference_q,
-            &placed,
-            &gamma0,
-            &wakes,
-            travel_m,
-        )?;
+            q: reference_q,
+            placed: &placed,
+            gamma: &gamma0,
+        };
+        let jacobians = LoadJacobians::new(reference, &wakes, travel_m)?;
         let wake_loads =
             jacobians.wake_ring_loads(&strips, wake_rows, |row, strip| wake_ring(row, strip));
         let motion_columns = jacobians.motion_on_circulation.map(|m| {
@@ -586,15 +585,22 @@ impl LinearizedLattice {
     }
 }
 
-/// The loads' Jacobians about the reference, and the no-penetration condition's dependence on the
-/// motion (the right-hand sides whose solves give the circulation per unit motion).
-struct LoadJacobians<'a> {
+/// The steady state the lattice is linearized about: the wing placed at `q` at rest, carrying the
+/// bound circulations `gamma`.
+#[derive(Clone, Copy)]
+struct Reference<'a> {
     config: &'a UvlmConfig,
     body: &'a BodyLattice,
     basis: &'a ShapeBasis,
-    reference_q: &'a [f64],
+    q: &'a [f64],
     placed: &'a Placed,
-    gamma0: &'a [f64],
+    gamma: &'a [f64],
+}
+
+/// The loads' Jacobians about the reference, and the no-penetration condition's dependence on the
+/// motion (the right-hand sides whose solves give the circulation per unit motion).
+struct LoadJacobians<'a> {
+    reference: Reference<'a>,
     /// Whether the reference carries circulation (else the induced-velocity and geometric terms of
     /// the loads vanish identically).
     loaded: bool,
@@ -609,17 +615,15 @@ struct LoadJacobians<'a> {
 }
 
 impl<'a> LoadJacobians<'a> {
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        config: &'a UvlmConfig,
-        body: &'a BodyLattice,
-        basis: &'a ShapeBasis,
-        reference_q: &'a [f64],
-        placed: &'a Placed,
-        gamma0: &'a [f64],
-        wakes: &[WakeSheet],
-        travel_m: f64,
-    ) -> Result<Self, VlmError> {
+    fn new(reference: Reference<'a>, wakes: &[WakeSheet], travel_m: f64) -> Result<Self, VlmError> {
+        let Reference {
+            config,
+            body,
+            basis,
+            q: reference_q,
+            placed,
+            gamma: gamma0,
+        } = reference;
         let nb = body.ring_count();
         let nq = basis.len();
         let n_out = nq + ROOT_LOAD_OUTPUTS;
@@ -656,12 +660,7 @@ impl<'a> LoadJacobians<'a> {
         let mut circulation = unit_columns(&|unit| forces(unit, &zeros, &velocity0));
         let circulation_rate = unit_columns(&|unit| forces(&zeros, unit, &velocity0));
         let mut jacobians = LoadJacobians {
-            config,
-            body,
-            basis,
-            reference_q,
-            placed,
-            gamma0,
+            reference,
             loaded,
             circulation: DMatrix::zeros(n_out, nb),
             circulation_rate,
@@ -718,10 +717,17 @@ impl<'a> LoadJacobians<'a> {
     /// Generalized forces per unit circulation of each ring in `rings` through the velocity it
     /// induces at the legs of the reference's circulation (coordinates x rings).
     fn induced_loads(&self, rings: &[[[f64; 3]; 4]]) -> DMatrix<f64> {
-        let (config, body) = (self.config, self.body);
-        let view = self.placed.view();
+        let Reference {
+            config,
+            body,
+            basis,
+            q,
+            placed,
+            gamma,
+        } = self.reference;
+        let view = placed.view();
         let free = leg_relative_velocity(config, body, &view, &[]);
-        let zeros = vec![0.0; self.gamma0.len()];
+        let zeros = vec![0.0; gamma.len()];
         let columns: Vec<Vec<f64>> = rings
             .par_iter()
             .map(|corners| {
@@ -733,16 +739,8 @@ impl<'a> LoadJacobians<'a> {
                     .zip(&free)
                     .map(|(v, f)| [v[0] - f[0], v[1] - f[1], v[2] - f[2]])
                     .collect();
-                let loads = loads_with_leg_velocity(
-                    config,
-                    body,
-                    self.basis,
-                    &view,
-                    self.gamma0,
-                    &zeros,
-                    &induced,
-                    self.reference_q,
-                );
+                let loads =
+                    loads_with_leg_velocity(config, body, basis, &view, gamma, &zeros, &induced, q);
                 outputs_of(config, body, &loads.0)
             })
             .collect();
@@ -757,7 +755,7 @@ impl<'a> LoadJacobians<'a> {
         rows: usize,
         ring: impl Fn(usize, &ShedStrip) -> [[f64; 3]; 4],
     ) -> Vec<DMatrix<f64>> {
-        let n_out = self.basis.len() + ROOT_LOAD_OUTPUTS;
+        let n_out = self.reference.basis.len() + ROOT_LOAD_OUTPUTS;
         (0..rows)
             .map(|r| {
                 if self.loaded {
@@ -779,17 +777,24 @@ impl<'a> LoadJacobians<'a> {
         travel_m: f64,
         f: impl Fn(&[f64], &Placed, &[VortexGrid]) -> Vec<f64>,
     ) -> Result<MotionPair, VlmError> {
-        let (config, body, basis) = (self.config, self.body, self.basis);
+        let Reference {
+            config,
+            body,
+            basis,
+            q: reference_q,
+            gamma: gamma0,
+            ..
+        } = self.reference;
         let nq = basis.len();
         let chord = body.reference_chord_m;
-        let displacements = basis.virtual_displacements(config, body, self.reference_q);
+        let displacements = basis.virtual_displacements(config, body, reference_q);
         let evaluate = |q: &[f64], qdot: &[f64]| -> Result<Vec<f64>, VlmError> {
             let placed = place(config, basis, body, q, qdot, Some(travel_m))?;
-            let grids = lattice_grids(config, body, &placed, self.gamma0, wakes);
+            let grids = lattice_grids(config, body, &placed, gamma0, wakes);
             Ok(f(q, &placed, &grids))
         };
         let zeros = vec![0.0; nq];
-        let at_rest = evaluate(self.reference_q, &zeros)?;
+        let at_rest = evaluate(reference_q, &zeros)?;
         let mut columns_q = Vec::with_capacity(nq);
         let mut columns_qdot = Vec::with_capacity(nq);
         for j in 0..nq {
@@ -799,7 +804,7 @@ impl<'a> LoadJacobians<'a> {
                 .fold(0.0f64, f64::max)
                 / chord;
             let step = DIFFERENCE_REACH / reach.max(f64::MIN_POSITIVE);
-            let mut plus = self.reference_q.to_vec();
+            let mut plus = reference_q.to_vec();
             let mut minus = plus.clone();
             plus[j] += step;
             minus[j] -= step;
@@ -812,7 +817,7 @@ impl<'a> LoadJacobians<'a> {
             );
             let mut unit = zeros.clone();
             unit[j] = 1.0;
-            let moving = evaluate(self.reference_q, &unit)?;
+            let moving = evaluate(reference_q, &unit)?;
             columns_qdot.push(
                 moving
                     .iter()

@@ -694,6 +694,7 @@ struct Field<'a> {
 }
 
 /// Per-task scratch, reused from leaf to leaf.
+#[derive(Default)]
 struct LeafScratch<R> {
     stack: Vec<usize>,
     far: Vec<usize>,
@@ -703,20 +704,9 @@ struct LeafScratch<R> {
     coefficients: Vec<R>,
 }
 
-impl<R> Default for LeafScratch<R> {
-    fn default() -> Self {
-        LeafScratch {
-            stack: Vec::new(),
-            far: Vec::new(),
-            near: Vec::new(),
-            segments: LocalSegments::default(),
-            coefficients: Vec::new(),
-        }
-    }
-}
-
 /// Segments in coordinates relative to a target leaf's centre, rounded to `R`, padded to whole
 /// lanes with segments that carry nothing.
+#[derive(Default)]
 struct LocalSegments<R> {
     ax: Vec<R>,
     ay: Vec<R>,
@@ -726,21 +716,6 @@ struct LocalSegments<R> {
     bz: Vec<R>,
     gamma: Vec<R>,
     length2: Vec<R>,
-}
-
-impl<R> Default for LocalSegments<R> {
-    fn default() -> Self {
-        LocalSegments {
-            ax: Vec::new(),
-            ay: Vec::new(),
-            az: Vec::new(),
-            bx: Vec::new(),
-            by: Vec::new(),
-            bz: Vec::new(),
-            gamma: Vec::new(),
-            length2: Vec::new(),
-        }
-    }
 }
 
 impl<R: Real> LocalSegments<R> {
