@@ -32,7 +32,7 @@ use super::geometry::BodyLattice;
 use super::kernel::VortexGrid;
 use super::kinematics::ShapeBasis;
 use super::linalg::DenseLu;
-use super::loads::{leg_relative_velocity, loads_with_leg_velocity, Loads};
+use super::loads::{compute_loads, leg_relative_velocity, Loads};
 use super::root_loads::RootLoads;
 use super::solver::{
     influence_matrix, lattice_grids, no_penetration_rhs, place, trailing_edge,
@@ -634,7 +634,7 @@ impl<'a> LoadJacobians<'a> {
         let zeros = vec![0.0; nb];
         let forces = |gamma: &[f64], rate: &[f64], velocity: &[[f64; 3]]| -> Vec<f64> {
             let view = placed.view();
-            let loads = loads_with_leg_velocity(
+            let loads = compute_loads(
                 config,
                 body,
                 basis,
@@ -705,9 +705,8 @@ impl<'a> LoadJacobians<'a> {
                 jacobians.motion_derivatives(wakes, travel_m, |q, placed, grids| {
                     let velocity = leg_relative_velocity(config, body, &placed.view(), grids);
                     let view = placed.view();
-                    let loads = loads_with_leg_velocity(
-                        config, body, basis, &view, gamma0, &zeros, &velocity, q,
-                    );
+                    let loads =
+                        compute_loads(config, body, basis, &view, gamma0, &zeros, &velocity, q);
                     outputs_of(config, body, &loads.0)
                 })?;
         }
@@ -739,8 +738,7 @@ impl<'a> LoadJacobians<'a> {
                     .zip(&free)
                     .map(|(v, f)| [v[0] - f[0], v[1] - f[1], v[2] - f[2]])
                     .collect();
-                let loads =
-                    loads_with_leg_velocity(config, body, basis, &view, gamma, &zeros, &induced, q);
+                let loads = compute_loads(config, body, basis, &view, gamma, &zeros, &induced, q);
                 outputs_of(config, body, &loads.0)
             })
             .collect();

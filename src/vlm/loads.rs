@@ -84,26 +84,10 @@ impl Leg {
     }
 }
 
-/// Loads and per-ring pressure jumps (Pa, positive when the force points along the normal).
-#[allow(clippy::too_many_arguments)]
-pub fn compute_loads(
-    config: &UvlmConfig,
-    body: &BodyLattice,
-    basis: &ShapeBasis,
-    placed: &PlacedView<'_>,
-    gamma: &[f64],
-    gamma_rate: &[f64],
-    all_grids: &[VortexGrid],
-    q: &[f64],
-) -> (Loads, Vec<f64>) {
-    let velocity = leg_relative_velocity(config, body, placed, all_grids);
-    loads_with_leg_velocity(config, body, basis, placed, gamma, gamma_rate, &velocity, q)
-}
-
 /// The flow velocity relative to the wing (m/s, inertial) at the midpoint of every bound leg, in
 /// the order the loads book them: free stream, minus the wing's motion, plus what `all_grids`
 /// induce. The loads are linear in it for given circulations, which the linearized lattice uses.
-pub(crate) fn leg_relative_velocity(
+pub fn leg_relative_velocity(
     config: &UvlmConfig,
     body: &BodyLattice,
     placed: &PlacedView<'_>,
@@ -137,9 +121,10 @@ pub(crate) fn leg_relative_velocity(
     velocity
 }
 
-/// [`compute_loads`] with the legs' relative velocity given ([`leg_relative_velocity`]).
+/// Loads and per-ring pressure jumps (Pa, positive when the force points along the normal), from
+/// the legs' relative velocity (m/s, [`leg_relative_velocity`]) and the circulations.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn loads_with_leg_velocity(
+pub fn compute_loads(
     config: &UvlmConfig,
     body: &BodyLattice,
     basis: &ShapeBasis,

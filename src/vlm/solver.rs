@@ -20,7 +20,7 @@ use super::gust::GustField;
 use super::kernel::{add_grid_induced_velocity, unit_segment_velocity, VortexGrid};
 use super::kinematics::ShapeBasis;
 use super::linalg::DenseLu;
-use super::loads::{compute_loads, Loads, PlacedView};
+use super::loads::{compute_loads, leg_relative_velocity, Loads, PlacedView};
 use super::shedding::shed_line_distance;
 use super::treecode::add_lattice_velocity;
 use super::wake::WakeSheet;
@@ -517,14 +517,16 @@ impl UnsteadySolver {
 
     fn update_loads(&mut self, gamma_rate: &[f64]) {
         let grids = self.all_grids(&self.placed, &self.gamma, &self.wakes);
+        let view = self.placed.view();
+        let leg_velocity = leg_relative_velocity(&self.config, &self.body, &view, &grids);
         let (loads, pressure_jump) = compute_loads(
             &self.config,
             &self.body,
             &self.basis,
-            &self.placed.view(),
+            &view,
             &self.gamma,
             gamma_rate,
-            &grids,
+            &leg_velocity,
             &self.q,
         );
         self.loads = loads;
