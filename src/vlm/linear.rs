@@ -630,7 +630,7 @@ impl<'a> LoadJacobians<'a> {
         let threshold = NEGLIGIBLE_CIRCULATION * config.freestream_m_s * body.reference_chord_m;
         let loaded = gamma0.iter().any(|g| g.abs() > threshold);
         let reference_grids = lattice_grids(config, body, placed, gamma0, wakes);
-        let velocity0 = leg_relative_velocity(config, body, &placed.view(), &reference_grids);
+        let velocity0 = leg_relative_velocity(config, body, &placed.view(), &reference_grids, &[]);
         let zeros = vec![0.0; nb];
         let forces = |gamma: &[f64], rate: &[f64], velocity: &[[f64; 3]]| -> Vec<f64> {
             let view = placed.view();
@@ -703,7 +703,7 @@ impl<'a> LoadJacobians<'a> {
         if loaded {
             jacobians.direct =
                 jacobians.motion_derivatives(wakes, travel_m, |q, placed, grids| {
-                    let velocity = leg_relative_velocity(config, body, &placed.view(), grids);
+                    let velocity = leg_relative_velocity(config, body, &placed.view(), grids, &[]);
                     let view = placed.view();
                     let loads =
                         compute_loads(config, body, basis, &view, gamma0, &zeros, &velocity, q);
@@ -725,7 +725,7 @@ impl<'a> LoadJacobians<'a> {
             gamma,
         } = self.reference;
         let view = placed.view();
-        let free = leg_relative_velocity(config, body, &view, &[]);
+        let free = leg_relative_velocity(config, body, &view, &[], &[]);
         let zeros = vec![0.0; gamma.len()];
         let columns: Vec<Vec<f64>> = rings
             .par_iter()
@@ -733,11 +733,12 @@ impl<'a> LoadJacobians<'a> {
                 let nodes = [corners[0], corners[1], corners[3], corners[2]];
                 let grid = VortexGrid::from_rings(&nodes, 2, 1, &[1.0], false);
                 let grids = with_mirror_images(config, vec![grid]);
-                let induced: Vec<[f64; 3]> = leg_relative_velocity(config, body, &view, &grids)
-                    .iter()
-                    .zip(&free)
-                    .map(|(v, f)| [v[0] - f[0], v[1] - f[1], v[2] - f[2]])
-                    .collect();
+                let induced: Vec<[f64; 3]> =
+                    leg_relative_velocity(config, body, &view, &grids, &[])
+                        .iter()
+                        .zip(&free)
+                        .map(|(v, f)| [v[0] - f[0], v[1] - f[1], v[2] - f[2]])
+                        .collect();
                 let loads = compute_loads(config, body, basis, &view, gamma, &zeros, &induced, q);
                 outputs_of(config, body, &loads.0)
             })

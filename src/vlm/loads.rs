@@ -84,14 +84,22 @@ impl Leg {
     }
 }
 
+/// Wake ring rows next to the trailing edge whose induced velocity at the legs is always summed
+/// in double precision (see [`leg_relative_velocity`]): the newest row's edges end on the trailing
+/// edge and the next rows lie within a few panels of it; older rows are far from every leg.
+pub const NEAR_WAKE_RINGS: usize = 4;
+
 /// The flow velocity relative to the wing (m/s, inertial) at the midpoint of every bound leg, in
-/// the order the loads book them: free stream, minus the wing's motion, plus what `all_grids`
-/// induce. The loads are linear in it for given circulations, which the linearized lattice uses.
+/// the order the loads book them: free stream, minus the wing's motion, plus what `near` and
+/// `far` induce. `near` (the bound rings and the [`NEAR_WAKE_RINGS`] newest wake rows) is summed
+/// in double precision; `far` (the older wake) in [`UvlmConfig::summation_precision`]. The loads
+/// are linear in this velocity for given circulations, which the linearized lattice uses.
 pub fn leg_relative_velocity(
     config: &UvlmConfig,
     body: &BodyLattice,
     placed: &PlacedView<'_>,
-    all_grids: &[VortexGrid],
+    near: &[VortexGrid],
+    far: &[VortexGrid],
 ) -> Vec<[f64; 3]> {
     let legs = bound_legs(body);
     let midpoints: Vec<[f64; 3]> = legs
@@ -108,16 +116,12 @@ pub fn leg_relative_velocity(
             sub([config.freestream_m_s, 0.0, 0.0], body_v)
         })
         .collect();
-    // Double precision always: each leg's midpoint lies on its own segment and, at the trailing
+    // Double precision near: each leg's midpoint lies on its own segment and, at the trailing
     // edge, on the wake's first edge, where single precision's rounding of r1 x r2 (about 1e-7
     // of |r|^2) would come back multiplied by 1 / r_c^2 instead of vanishing.
-    add_lattice_velocity(
-        config,
-        Precision::Double,
-        all_grids,
-        &midpoints,
-        &mut velocity,
-    );
+    add_lattice_velocity(config, Precision::Double, near, &midpoints, &mut velocity);
+    let precision = config.summation_precision();
+    add_lattice_velocity(config, precision, far, &midpoints, &mut velocity);
     velocity
 }
 

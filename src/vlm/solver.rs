@@ -20,7 +20,7 @@ use super::gust::GustField;
 use super::kernel::{add_grid_induced_velocity, unit_segment_velocity, VortexGrid};
 use super::kinematics::ShapeBasis;
 use super::linalg::DenseLu;
-use super::loads::{compute_loads, leg_relative_velocity, Loads, PlacedView};
+use super::loads::{compute_loads, leg_relative_velocity, Loads, PlacedView, NEAR_WAKE_RINGS};
 use super::shedding::shed_line_distance;
 use super::treecode::add_lattice_velocity;
 use super::wake::WakeSheet;
@@ -516,9 +516,15 @@ impl UnsteadySolver {
     }
 
     fn update_loads(&mut self, gamma_rate: &[f64]) {
-        let grids = self.all_grids(&self.placed, &self.gamma, &self.wakes);
+        let (near, far) = leg_grids(
+            &self.config,
+            &self.body,
+            &self.placed,
+            &self.gamma,
+            &self.wakes,
+        );
         let view = self.placed.view();
-        let leg_velocity = leg_relative_velocity(&self.config, &self.body, &view, &grids);
+        let leg_velocity = leg_relative_velocity(&self.config, &self.body, &view, &near, &far);
         let (loads, pressure_jump) = compute_loads(
             &self.config,
             &self.body,
@@ -743,19 +749,52 @@ pub(super) fn lattice_grids(
 ) -> Vec<VortexGrid> {
     let mut grids = Vec::with_capacity(4 * wakes.len());
     for (layout, wake) in body.surfaces.iter().zip(wakes) {
-        let nodes =
-            &placed.vortex_nodes[layout.node_offset..layout.node_offset + layout.node_count()];
-        let rings = &gamma[layout.panel_offset..layout.panel_offset + layout.ring_count()];
-        grids.push(VortexGrid::from_rings(
-            nodes,
-            layout.chordwise + 1,
-            layout.spanwise,
-            rings,
-            layout.root_on_symmetry_plane,
-        ));
+        grids.push(bound_grid(layout, placed, gamma));
         grids.push(wake.grid());
     }
     with_mirror_images(config, grids)
+}
+
+/// The same lattice split as the loads sum it ([`leg_relative_velocity`]): the bound rings with
+/// each wake's [`NEAR_WAKE_RINGS`] newest ring rows, and the older wake rows; mirror images
+/// included in both.
+fn leg_grids(
+    config: &UvlmConfig,
+    body: &BodyLattice,
+    placed: &Placed,
+    gamma: &[f64],
+    wakes: &[WakeSheet],
+) -> (Vec<VortexGrid>, Vec<VortexGrid>) {
+    let mut near = Vec::with_capacity(2 * wakes.len());
+    let mut far = Vec::with_capacity(wakes.len());
+    for (layout, wake) in body.surfaces.iter().zip(wakes) {
+        near.push(bound_grid(layout, placed, gamma));
+        let (newest, older) = wake.near_and_far_grids(NEAR_WAKE_RINGS);
+        near.push(newest);
+        far.extend(older);
+    }
+    (
+        with_mirror_images(config, near),
+        with_mirror_images(config, far),
+    )
+}
+
+/// The bound rings of one surface as a grid, on the vortex nodes of `placed` with the ring
+/// circulations `gamma` (m^2/s, every surface's).
+fn bound_grid(
+    layout: &super::geometry::SurfaceLayout,
+    placed: &Placed,
+    gamma: &[f64],
+) -> VortexGrid {
+    let nodes = &placed.vortex_nodes[layout.node_offset..layout.node_offset + layout.node_count()];
+    let rings = &gamma[layout.panel_offset..layout.panel_offset + layout.ring_count()];
+    VortexGrid::from_rings(
+        nodes,
+        layout.chordwise + 1,
+        layout.spanwise,
+        rings,
+        layout.root_on_symmetry_plane,
+    )
 }
 
 /// `grids` followed by their mirror images when the configuration is symmetric.

@@ -71,11 +71,32 @@ impl WakeSheet {
 
     /// This sheet's vortex rings as a grid of segments with net circulations.
     pub fn grid(&self) -> VortexGrid {
+        self.rows_grid(0, self.ring_rows())
+    }
+
+    /// The sheet split after its `near_rings` newest ring rows: the grid of those rows (next to
+    /// the trailing edge) and the grid of the older rest, `None` when there is none. Together
+    /// they are [`WakeSheet::grid`]: the edge on the node row they share carries its two
+    /// rings' circulations, one in each grid.
+    pub fn near_and_far_grids(&self, near_rings: usize) -> (VortexGrid, Option<VortexGrid>) {
+        let rings = self.ring_rows();
+        if near_rings == 0 || near_rings >= rings {
+            return (self.grid(), None);
+        }
+        (
+            self.rows_grid(0, near_rings),
+            Some(self.rows_grid(near_rings, rings)),
+        )
+    }
+
+    /// The grid of ring rows `first..end` (node rows `first..=end`).
+    fn rows_grid(&self, first: usize, end: usize) -> VortexGrid {
+        let cols = self.spanwise + 1;
         VortexGrid::from_rings(
-            &self.nodes,
-            self.rows(),
+            &self.nodes[first * cols..(end + 1) * cols],
+            end - first + 1,
             self.spanwise,
-            &self.gamma,
+            &self.gamma[first * self.spanwise..end * self.spanwise],
             self.root_on_symmetry_plane,
         )
     }
@@ -84,6 +105,7 @@ impl WakeSheet {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vlm::kernel::add_grid_induced_velocity;
 
     #[test]
     fn uniform_rings_leave_only_the_outline() {
@@ -103,6 +125,38 @@ mod tests {
             6,
             "root side continues into the mirror image"
         );
+    }
+
+    #[test]
+    fn near_and_far_grids_induce_what_the_whole_grid_induces() {
+        let nodes: Vec<[f64; 3]> = (0..6)
+            .flat_map(|i| (0..4).map(move |j| [i as f64, j as f64, 0.1 * (i * j) as f64]))
+            .collect();
+        let sheet = WakeSheet {
+            spanwise: 3,
+            nodes,
+            gamma: (0..15).map(|k| 1.0 + 0.3 * k as f64).collect(),
+            root_on_symmetry_plane: true,
+        };
+        let targets = [[2.5, 1.3, 0.4], [0.2, -0.7, 0.1], [4.8, 2.9, -0.3]];
+        let induced = |grids: &[VortexGrid]| {
+            let mut v = vec![[0.0; 3]; targets.len()];
+            add_grid_induced_velocity(grids, &targets, 0.01, &mut v);
+            v
+        };
+        let whole = induced(&[sheet.grid()]);
+        let (near, far) = sheet.near_and_far_grids(2);
+        assert_eq!(
+            (near.rows(), far.as_ref().map(VortexGrid::rows)),
+            (3, Some(4))
+        );
+        let split = induced(&[near, far.expect("older rows")]);
+        for (a, b) in whole.iter().zip(&split) {
+            for d in 0..3 {
+                assert!((a[d] - b[d]).abs() < 1e-14, "{a:?} vs {b:?}");
+            }
+        }
+        assert_eq!(sheet.near_and_far_grids(5), (sheet.grid(), None));
     }
 
     #[test]
