@@ -282,6 +282,15 @@ def _connect(args):
     return Client(cluster), cluster
 
 
+def _interrupt(signum, frame):
+    """The handler of SIGINT and SIGTERM: stop the campaign by KeyboardInterrupt, with logging
+    off first. The interrupt may land inside Dask's own waiting, whose clean-up callbacks can then
+    fail in its event-loop thread; their tracebacks, logged by Tornado, would bury the one line
+    that says how to resume."""
+    logging.disable(logging.CRITICAL)
+    raise KeyboardInterrupt
+
+
 class _ArgumentParser(argparse.ArgumentParser):
     def error(self, message):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
@@ -322,8 +331,9 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(campaign.path, args.out / "campaign.toml")
 
-    # The SLURM time limit and `kill` send SIGTERM: stop the same way as on Ctrl-C.
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    # Ctrl-C, the SLURM time limit and `kill` (SIGTERM) all stop the same way.
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
     interrupted = False
     rows = []
     start = time.perf_counter()
