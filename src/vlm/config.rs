@@ -268,9 +268,10 @@ fn default_wake_tolerance() -> f64 {
 }
 
 impl UvlmConfig {
-    /// The arithmetic of the step's Biot-Savart sums at the wake nodes and the control points
-    /// (the bound legs' sums for the loads are always in double precision, see
-    /// [`super::loads`]): single precision for a free wake whose
+    /// The arithmetic of the step's Biot-Savart sums at the wake nodes, the control points and,
+    /// from the older wake, the bound legs (the bound rings and the newest wake rows are always
+    /// summed at the legs in double precision, see [`super::loads::leg_relative_velocity`]):
+    /// single precision for a free wake whose
     /// `wake_tolerance` is at least [`SINGLE_PRECISION_TOLERANCE`] (unless `wake_summation` is
     /// [`WakeSummation::Direct`], the exact reference), double precision otherwise. A prescribed
     /// wake's sums grow only linearly with the steps and stay exact.
