@@ -1,6 +1,6 @@
 //! What the `uvlm-fmu` command does with its streams and options, end to end: a closed stdout
 //! ends it quietly, a bad `--wake-rows` is one error line naming the option, `none` runs an
-//! untruncated wake.
+//! untruncated wake, an unsettled steady free wake is one warning line.
 
 use std::process::{Command, Stdio};
 
@@ -136,4 +136,41 @@ fn wake_rows_none_keeps_every_shed_row() {
         truncated.contains(": 40 ring rows, 400 rings, 850 vortex segments"),
         "{truncated}"
     );
+}
+
+/// A history from a steady free-wake start says, in one warning line, when the relaxation did
+/// not settle (the elastic wing's core of 1e-4 chord keeps its roll-up moving), and says nothing
+/// when it did (the rigid wing's).
+#[test]
+fn an_unsettled_steady_free_wake_is_one_warning_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let stderr = |name: &str, duration: &str| {
+        let done = Command::new(EXE)
+            .args([
+                "flutter",
+                "--case",
+                &case(name),
+                "--history-at",
+                "--free-wake",
+                "--duration",
+                duration,
+                "--out",
+            ])
+            .arg(dir.path().join(name))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&done.stderr).into_owned();
+        assert!(done.status.success(), "{stderr}");
+        stderr
+    };
+    let elastic = stderr("elastic_above.json", "0.05");
+    let warnings: Vec<&str> = elastic.lines().filter(|l| l.contains("warning")).collect();
+    assert_eq!(warnings.len(), 1, "{elastic}");
+    assert!(
+        warnings[0].starts_with("uvlm-fmu: warning: the steady start's free wake did not settle")
+            && warnings[0].contains("of 30 relaxation sweeps"),
+        "{elastic}"
+    );
+    let rigid = stderr("rigid_above.json", "0.3");
+    assert!(!rigid.contains("did not settle"), "{rigid}");
 }

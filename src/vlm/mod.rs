@@ -51,7 +51,7 @@ pub use kinematics::ShapeBasis;
 pub use loads::Loads;
 pub use nondim::Nondimensionalization;
 pub use root_loads::RootLoads;
-pub use solver::{LatticeGrid, UnsteadySolver};
+pub use solver::{LatticeGrid, SteadyStart, UnsteadySolver};
 
 /// Why the vortex-lattice solver refused a case or a step.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -106,6 +106,26 @@ struct EarlierCirculation {
     dt_s: f64,
 }
 
+/// How the last [`UnsteadySolver::start_from_steady`] relaxed its free wake.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SteadyStart {
+    /// Relaxation sweeps run (at most 30; none for a prescribed wake).
+    pub sweeps: usize,
+    /// Largest wake node displacement of the last sweep (m).
+    pub last_move_m: f64,
+    /// The displacement under which the relaxation counts as settled (m): 1e-5 of the panel
+    /// length.
+    pub tolerance_m: f64,
+}
+
+impl SteadyStart {
+    /// Whether the last sweep moved no node more than the tolerance: the wake settled. When it
+    /// did not, the run starts from the last sweep's wake, and what follows depends on it.
+    pub fn settled(&self) -> bool {
+        self.last_move_m < self.tolerance_m
+    }
+}
+
 /// The unsteady vortex-lattice solver. A clone is its complete state: lattice, wake geometry and
 /// circulations, the two previous bound circulations (for dGamma/dt), the factored influence
 /// matrix and the time.
@@ -134,6 +154,9 @@ pub struct UnsteadySolver {
     loads: Loads,
     /// The gust the wing flies through ([`UnsteadySolver::set_gust`]); `None` is still air.
     gust: Option<GustField>,
+    /// How the last steady start relaxed its wake; `None` before any.
+    #[serde(default)]
+    steady_start: Option<SteadyStart>,
 }
 
 impl UnsteadySolver {
@@ -181,6 +204,7 @@ impl UnsteadySolver {
             time_s: 0.0,
             loads: Loads::default(),
             gust: None,
+            steady_start: None,
         };
         solver.update_loads(&vec![0.0; n]);
         Ok(solver)
@@ -278,7 +302,8 @@ impl UnsteadySolver {
     /// Replace the state by the converged steady solution with the wing held at `q`: a flat wake
     /// along the free stream ([`WakeModel::Prescribed`]) or a relaxed force-free wake
     /// ([`WakeModel::Free`]), all wake rings carrying their trailing-edge circulation. The time is
-    /// kept; the next step starts without an impulsive-start transient.
+    /// kept; the next step starts without an impulsive-start transient. A free wake is relaxed
+    /// for at most 30 sweeps; [`UnsteadySolver::steady_start`] says whether it settled.
     pub fn start_from_steady(&mut self, q: &[f64]) -> Result<(), VlmError> {
         self.check_coordinates("q", q)?;
         let zeros = vec![0.0; q.len()];
@@ -289,6 +314,11 @@ impl UnsteadySolver {
         let iterations = match self.config.wake {
             WakeModel::Prescribed => 1,
             WakeModel::Free => RELAXATION_ITERATIONS,
+        };
+        let mut start = SteadyStart {
+            sweeps: 0,
+            last_move_m: 0.0,
+            tolerance_m: RELAXATION_TOLERANCE * spacing,
         };
         for _ in 0..iterations {
             gamma = self.solve_steady_circulation(&placed, &wakes)?;
@@ -303,8 +333,9 @@ impl UnsteadySolver {
             if self.config.wake == WakeModel::Prescribed {
                 break;
             }
-            let moved = self.relax_wake(&placed, &gamma, &mut wakes)?;
-            if moved < RELAXATION_TOLERANCE * spacing {
+            start.last_move_m = self.relax_wake(&placed, &gamma, &mut wakes)?;
+            start.sweeps += 1;
+            if start.settled() {
                 break;
             }
         }
@@ -321,8 +352,15 @@ impl UnsteadySolver {
         self.gamma = gamma;
         self.earlier_gamma = None;
         self.at_rest = false;
+        self.steady_start = Some(start);
         self.update_loads(&rate);
         Ok(())
+    }
+
+    /// How the last [`UnsteadySolver::start_from_steady`] relaxed its free wake; `None` when the
+    /// solver started impulsively.
+    pub fn steady_start(&self) -> Option<&SteadyStart> {
+        self.steady_start.as_ref()
     }
 
     /// One time step of `dt` (s) to the end-of-step motion `q`, `qdot`: convect and shed the wake,
