@@ -10,6 +10,30 @@ fn case(name: &str) -> String {
     format!("{}/examples/cases/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
+/// `uvlm-fmu flutter --case <name> --history-at --free-wake --duration <duration> <extra>
+/// --out <out>`, run to its end.
+fn free_wake_history(
+    name: &str,
+    duration: &str,
+    extra: &[&str],
+    out: &std::path::Path,
+) -> std::process::Output {
+    Command::new(EXE)
+        .args([
+            "flutter",
+            "--case",
+            &case(name),
+            "--history-at",
+            "--free-wake",
+        ])
+        .args(["--duration", duration])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 /// `uvlm-fmu ... | head -c 0`: the reader is gone before the first line. The command stops at
 /// that write as a Unix filter does (by SIGPIPE) or succeeds, with nothing on stderr; before,
 /// `println!` panicked with "Broken pipe".
@@ -84,22 +108,12 @@ fn a_bad_wake_row_count_is_one_line_naming_the_option() {
 fn wake_rows_none_keeps_every_shed_row() {
     let dir = tempfile::tempdir().unwrap();
     let wake = |rows: &str| {
-        let done = Command::new(EXE)
-            .args([
-                "flutter",
-                "--case",
-                &case("elastic_above.json"),
-                "--history-at",
-                "--free-wake",
-                "--duration",
-                "0.05",
-                "--wake-rows",
-                rows,
-                "--out",
-            ])
-            .arg(dir.path().join(rows))
-            .output()
-            .unwrap();
+        let done = free_wake_history(
+            "elastic_above.json",
+            "0.05",
+            &["--wake-rows", rows],
+            &dir.path().join(rows),
+        );
         let stdout = String::from_utf8_lossy(&done.stdout).into_owned();
         assert!(
             done.status.success(),
@@ -145,20 +159,7 @@ fn wake_rows_none_keeps_every_shed_row() {
 fn an_unsettled_steady_free_wake_is_one_warning_line() {
     let dir = tempfile::tempdir().unwrap();
     let stderr = |name: &str, duration: &str| {
-        let done = Command::new(EXE)
-            .args([
-                "flutter",
-                "--case",
-                &case(name),
-                "--history-at",
-                "--free-wake",
-                "--duration",
-                duration,
-                "--out",
-            ])
-            .arg(dir.path().join(name))
-            .output()
-            .unwrap();
+        let done = free_wake_history(name, duration, &[], &dir.path().join(name));
         let stderr = String::from_utf8_lossy(&done.stderr).into_owned();
         assert!(done.status.success(), "{stderr}");
         stderr
