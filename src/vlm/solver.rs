@@ -554,12 +554,13 @@ impl UnsteadySolver {
     }
 
     fn update_loads(&mut self, gamma_rate: &[f64]) {
-        let (near, far) = leg_grids(
+        let (near, far) = split_lattice_grids(
             &self.config,
             &self.body,
             &self.placed,
             &self.gamma,
             &self.wakes,
+            NEAR_WAKE_RINGS,
         );
         let view = self.placed.view();
         let leg_velocity = leg_relative_velocity(&self.config, &self.body, &view, &near, &far);
@@ -785,29 +786,26 @@ pub(super) fn lattice_grids(
     gamma: &[f64],
     wakes: &[WakeSheet],
 ) -> Vec<VortexGrid> {
-    let mut grids = Vec::with_capacity(4 * wakes.len());
-    for (layout, wake) in body.surfaces.iter().zip(wakes) {
-        grids.push(bound_grid(layout, placed, gamma));
-        grids.push(wake.grid());
-    }
-    with_mirror_images(config, grids)
+    split_lattice_grids(config, body, placed, gamma, wakes, usize::MAX).0
 }
 
 /// The same lattice split as the loads sum it ([`leg_relative_velocity`]): the bound rings with
-/// each wake's [`NEAR_WAKE_RINGS`] newest ring rows, and the older wake rows; mirror images
-/// included in both.
-fn leg_grids(
+/// each wake's `near_rings` newest ring rows, and the older wake rows; mirror images included in
+/// both. With more `near_rings` than any wake has, the second part is empty and the first is
+/// [`lattice_grids`].
+fn split_lattice_grids(
     config: &UvlmConfig,
     body: &BodyLattice,
     placed: &Placed,
     gamma: &[f64],
     wakes: &[WakeSheet],
+    near_rings: usize,
 ) -> (Vec<VortexGrid>, Vec<VortexGrid>) {
     let mut near = Vec::with_capacity(2 * wakes.len());
     let mut far = Vec::with_capacity(wakes.len());
     for (layout, wake) in body.surfaces.iter().zip(wakes) {
         near.push(bound_grid(layout, placed, gamma));
-        let (newest, older) = wake.near_and_far_grids(NEAR_WAKE_RINGS);
+        let (newest, older) = wake.near_and_far_grids(near_rings);
         near.push(newest);
         far.extend(older);
     }
