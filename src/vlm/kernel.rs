@@ -344,19 +344,53 @@ pub struct VortexGrid {
     /// Edge slots: rows x cols rounded up to whole lanes.
     slots: usize,
     /// Node coordinates (m), row-major, padded to `slots + node_lead(cols)` entries.
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
+    x: CacheAligned<f64>,
+    y: CacheAligned<f64>,
+    z: CacheAligned<f64>,
     /// Net circulation (m^2/s) of the edge k -> k + 1 per slot, zero where there is none.
-    along_gamma: Vec<f64>,
+    along_gamma: CacheAligned<f64>,
     /// Squared length (m^2) of the edge k -> k + 1, zero where it carries nothing.
-    along_length2: Vec<f64>,
+    along_length2: CacheAligned<f64>,
     /// Net circulation (m^2/s) of the edge k -> k + cols per slot, zero where there is none.
-    across_gamma: Vec<f64>,
+    across_gamma: CacheAligned<f64>,
     /// Squared length (m^2) of the edge k -> k + cols, zero where it carries nothing.
-    across_length2: Vec<f64>,
+    across_length2: CacheAligned<f64>,
     /// The four edge arrays above rounded to `f32`, for [`Precision::Single`].
-    single: [Vec<f32>; 4],
+    single: [CacheAligned<f32>; 4],
+    /// The node coordinates x, y, z split for [`Precision::Single`]: each as the pair (high,
+    /// low) of `f32` arrays whose sum holds the `f64` coordinate to about 1e-14 relative.
+    single_nodes: [SplitCoordinates; 3],
+}
+
+/// One coordinate of every node as high and low `f32` parts: x = high + low to 48 bits.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct SplitCoordinates {
+    high: CacheAligned<f32>,
+    low: CacheAligned<f32>,
+}
+
+impl SplitCoordinates {
+    fn of(x: &[f64]) -> Self {
+        let (high, low): (Vec<f32>, Vec<f32>) = x.iter().map(|&x| split_f32(x)).unzip();
+        SplitCoordinates {
+            high: CacheAligned::from_slice(&high),
+            low: CacheAligned::from_slice(&low),
+        }
+    }
+
+    fn negated(&self) -> Self {
+        let negated = |v: &[f32]| v.iter().map(|x| -x).collect();
+        SplitCoordinates {
+            high: negated(&self.high),
+            low: negated(&self.low),
+        }
+    }
+}
+
+/// `x` as (high, low) in `f32`: high is `x` rounded, low the rounded remainder.
+fn split_f32(x: f64) -> (f32, f32) {
+    let high = x as f32;
+    (high, (x - f64::from(high)) as f32)
 }
 
 impl VortexGrid {
@@ -396,11 +430,12 @@ impl VortexGrid {
             x: (0..padded).map(|k| node(k)[0]).collect(),
             y: (0..padded).map(|k| node(k)[1]).collect(),
             z: (0..padded).map(|k| node(k)[2]).collect(),
-            along_gamma: vec![0.0; slots],
-            along_length2: vec![0.0; slots],
-            across_gamma: vec![0.0; slots],
-            across_length2: vec![0.0; slots],
+            along_gamma: CacheAligned::zeros(slots),
+            along_length2: CacheAligned::zeros(slots),
+            across_gamma: CacheAligned::zeros(slots),
+            across_length2: CacheAligned::zeros(slots),
             single: Default::default(),
+            single_nodes: Default::default(),
         };
         for i in 0..rows {
             for j in 0..spanwise {
@@ -427,6 +462,7 @@ impl VortexGrid {
         grid.single = grid
             .double_edges()
             .map(|w| w.iter().map(|&x| x as f32).collect());
+        grid.single_nodes = [&grid.x, &grid.y, &grid.z].map(|w| SplitCoordinates::of(w));
         grid
     }
 
@@ -462,8 +498,10 @@ impl VortexGrid {
         let negated = |v: &[f64]| v.iter().map(|g| -g).collect();
         let [along_gamma, along_length2, across_gamma, across_length2] = &self.single;
         let negated_single = |v: &[f32]| v.iter().map(|g| -g).collect();
+        let [x, y, z] = &self.single_nodes;
         VortexGrid {
             y: negated(&self.y),
+            single_nodes: [x.clone(), y.negated(), z.clone()],
             along_gamma: negated(&self.along_gamma),
             across_gamma: negated(&self.across_gamma),
             single: [
@@ -479,6 +517,7 @@ impl VortexGrid {
     /// Whether nodes `0..nodes` and edge slots `0..slots` exist in every array.
     fn holds(&self, nodes: usize, slots: usize) -> bool {
         [&self.x, &self.y, &self.z].iter().all(|w| w.len() >= nodes)
+            && (self.single_nodes.iter()).all(|w| w.high.len() >= nodes && w.low.len() >= nodes)
             && self.double_edges().iter().all(|w| w.len() >= slots)
             && self.single.iter().all(|w| w.len() >= slots)
     }
@@ -529,8 +568,9 @@ fn carrying_length2(nodes: &[[f64; 3]], a: usize, b: usize, gamma: f64) -> f64 {
 /// cheaper divisions and square roots, at a relative error of about 1e-6 of the largest speed.
 ///
 /// Both evaluate the same formula; the single-precision one is arranged against cancellation
-/// (see [`Real::projection`]), and in both the vectors r = P - node are formed in `f64` before
-/// any rounding, so a wake far downstream of the origin loses nothing to its coordinates.
+/// (see [`Real::projection`]), and in both the vectors r = P - node are as accurate as `f64`
+/// differences rounded once (see [`Real::node_lanes`]), so a wake far downstream of the origin
+/// loses nothing to its coordinates.
 pub(super) trait Real:
     Copy
     + Default
@@ -559,6 +599,21 @@ pub(super) trait Real:
     fn projection(l12: Self, r12: Self, c2: Self) -> (Self, Self);
     /// The grid's edge arrays in this precision (see [`VortexGrid::double_edges`]).
     fn edges(grid: &VortexGrid) -> [&[Self]; 4];
+    /// a b - c d, the component of a cross product.
+    fn cross_term(a: Self, b: Self, c: Self, d: Self) -> Self;
+    /// A target point (m) as [`Real::node_lanes`] takes it.
+    type Target: Copy;
+    fn target(p: [f64; 3]) -> Self::Target;
+    /// The vectors r = P - node (m) from nodes `first..first + L` of `grid` to the target `p`,
+    /// and their lengths |r|, as lanes [x, y, z, |r|].
+    ///
+    /// # Safety
+    /// `first + L` must not exceed the grid's node arrays.
+    unsafe fn node_lanes<const L: usize>(
+        grid: &VortexGrid,
+        first: usize,
+        p: Self::Target,
+    ) -> [[Self; L]; 4];
 }
 
 impl Real for f64 {
@@ -589,6 +644,40 @@ impl Real for f64 {
     }
     fn edges(grid: &VortexGrid) -> [&[Self]; 4] {
         grid.double_edges()
+    }
+    /// Unfused, as the general kernel evaluates it (same bits).
+    #[inline(always)]
+    fn cross_term(a: Self, b: Self, c: Self, d: Self) -> Self {
+        a.mul_add(b, 0.0 - c * d)
+    }
+    type Target = [f64; 3];
+    #[inline(always)]
+    fn target(p: [f64; 3]) -> [f64; 3] {
+        p
+    }
+    #[inline(always)]
+    unsafe fn node_lanes<const L: usize>(
+        grid: &VortexGrid,
+        first: usize,
+        p: [f64; 3],
+    ) -> [[f64; L]; 4] {
+        // SAFETY: in bounds by the caller's contract.
+        let nodes: [[f64; L]; 3] = unsafe {
+            [
+                lane(&grid.x, first),
+                lane(&grid.y, first),
+                lane(&grid.z, first),
+            ]
+        };
+        let mut r = [[0.0; L]; 4];
+        for l in 0..L {
+            let (dx, dy, dz) = (p[0] - nodes[0][l], p[1] - nodes[1][l], p[2] - nodes[2][l]);
+            r[0][l] = dx;
+            r[1][l] = dy;
+            r[2][l] = dz;
+            r[3][l] = (dx * dx + dy * dy + dz * dz).sqrt();
+        }
+        r
     }
 }
 
@@ -628,6 +717,41 @@ impl Real for f32 {
         let [a, b, c, d] = &grid.single;
         [a, b, c, d]
     }
+    /// One product and one fused multiply-subtract.
+    #[inline(always)]
+    fn cross_term(a: Self, b: Self, c: Self, d: Self) -> Self {
+        a.mul_add(b, -(c * d))
+    }
+    /// Each coordinate as (high, low), like the grid's nodes.
+    type Target = [(f32, f32); 3];
+    #[inline(always)]
+    fn target(p: [f64; 3]) -> [(f32, f32); 3] {
+        p.map(split_f32)
+    }
+    /// r = (P_high - node_high) + (P_low - node_low): within two roundings of the `f64`
+    /// difference rounded to `f32` (so a wake far downstream loses nothing to its coordinates),
+    /// at a third of the instructions of differences formed in `f64` and converted.
+    #[inline(always)]
+    unsafe fn node_lanes<const L: usize>(
+        grid: &VortexGrid,
+        first: usize,
+        p: [(f32, f32); 3],
+    ) -> [[f32; L]; 4] {
+        let mut r = [[0.0; L]; 4];
+        for (r, (axis, (p_high, p_low))) in r.iter_mut().zip(grid.single_nodes.iter().zip(p)) {
+            // SAFETY: in bounds by the caller's contract.
+            let (high, low): ([f32; L], [f32; L]) =
+                unsafe { (lane(&axis.high, first), lane(&axis.low, first)) };
+            for (r, (high, low)) in r.iter_mut().zip(high.iter().zip(&low)) {
+                *r = (p_high - high) + (p_low - low);
+            }
+        }
+        let [x, y, z, length] = &mut r;
+        for (length, ((dx, dy), dz)) in length.iter_mut().zip(x.iter().zip(&*y).zip(&*z)) {
+            *length = dz.mul_add(*dz, dy.mul_add(*dy, dx * dx)).sqrt();
+        }
+        r
+    }
 }
 
 /// The arithmetic of a Biot-Savart sum: [`Precision::Double`] everywhere by default;
@@ -637,8 +761,9 @@ impl Real for f32 {
 pub enum Precision {
     /// `f64` throughout.
     Double,
-    /// Node vectors formed in `f64`, the segment law in `f32` with twice the lanes, the sums
-    /// carried into `f64` every block: relative error about 1e-6 of the largest speed.
+    /// Node vectors from split `f32` coordinates (as accurate as `f64` differences), the segment
+    /// law in `f32` with twice the lanes, the sums carried into `f64` every block: relative error
+    /// about 1e-6 of the largest speed.
     Single,
 }
 
@@ -649,12 +774,118 @@ pub const SINGLE_PRECISION_TOLERANCE: f64 = 1e-5;
 /// Lanes of the single-precision grid loop (one AVX-512 register of `f32`).
 pub(super) const SINGLE_LANES: usize = 16;
 
+/// Bytes of a cache line, and of an AVX-512 register.
+const CACHE_LINE: usize = 64;
+
+/// A fixed-length buffer of numbers whose first element starts a cache line, so that the lanes
+/// the loops read from multiples of a register's width never straddle two lines.
+struct CacheAligned<T: Copy + Default> {
+    data: std::ptr::NonNull<T>,
+    len: usize,
+}
+
+// SAFETY: a `CacheAligned` owns its buffer as a `Vec` would.
+unsafe impl<T: Copy + Default + Send> Send for CacheAligned<T> {}
+// SAFETY: shared access is read-only, as for a `Vec`.
+unsafe impl<T: Copy + Default + Sync> Sync for CacheAligned<T> {}
+
+impl<T: Copy + Default> CacheAligned<T> {
+    fn layout(len: usize) -> std::alloc::Layout {
+        std::alloc::Layout::array::<T>(len)
+            .and_then(|l| l.align_to(CACHE_LINE))
+            .expect("buffer size within the address space")
+    }
+
+    /// A copy of `values`.
+    fn from_slice(values: &[T]) -> Self {
+        let layout = Self::layout(values.len());
+        let data = if layout.size() == 0 {
+            std::ptr::NonNull::dangling()
+        } else {
+            // SAFETY: the layout has a non-zero size.
+            let raw = unsafe { std::alloc::alloc(layout) }.cast::<T>();
+            let Some(data) = std::ptr::NonNull::new(raw) else {
+                std::alloc::handle_alloc_error(layout)
+            };
+            // SAFETY: `data` holds `values.len()` elements and does not overlap `values`.
+            unsafe {
+                std::ptr::copy_nonoverlapping(values.as_ptr(), data.as_ptr(), values.len());
+            }
+            data
+        };
+        CacheAligned {
+            data,
+            len: values.len(),
+        }
+    }
+
+    /// `n` default values.
+    fn zeros(n: usize) -> Self {
+        Self::from_slice(&vec![T::default(); n])
+    }
+}
+
+impl<T: Copy + Default> Drop for CacheAligned<T> {
+    fn drop(&mut self) {
+        let layout = Self::layout(self.len);
+        if layout.size() != 0 {
+            // SAFETY: allocated in `from_slice` with this layout.
+            unsafe { std::alloc::dealloc(self.data.as_ptr().cast(), layout) }
+        }
+    }
+}
+
+impl<T: Copy + Default> Default for CacheAligned<T> {
+    fn default() -> Self {
+        Self::from_slice(&[])
+    }
+}
+
+impl<T: Copy + Default> FromIterator<T> for CacheAligned<T> {
+    fn from_iter<I: IntoIterator<Item = T>>(values: I) -> Self {
+        Self::from_slice(&values.into_iter().collect::<Vec<T>>())
+    }
+}
+
+impl<T: Copy + Default> Clone for CacheAligned<T> {
+    fn clone(&self) -> Self {
+        Self::from_slice(self)
+    }
+}
+
+impl<T: Copy + Default + PartialEq> PartialEq for CacheAligned<T> {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
+    }
+}
+
+impl<T: Copy + Default + std::fmt::Debug> std::fmt::Debug for CacheAligned<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+impl<T: Copy + Default> std::ops::Deref for CacheAligned<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        // SAFETY: `data` holds `len` initialized elements (or is dangling with `len` zero).
+        unsafe { std::slice::from_raw_parts(self.data.as_ptr(), self.len) }
+    }
+}
+
+impl<T: Copy + Default> std::ops::DerefMut for CacheAligned<T> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        // SAFETY: as in `deref`, and `&mut self` makes the access unique.
+        unsafe { std::slice::from_raw_parts_mut(self.data.as_ptr(), self.len) }
+    }
+}
+
 /// Vectors r = P - node (m) and their lengths |r| for one block of grid nodes: per-task scratch.
-struct NodeVectors<R> {
-    x: Vec<R>,
-    y: Vec<R>,
-    z: Vec<R>,
-    length: Vec<R>,
+struct NodeVectors<R: Real> {
+    x: CacheAligned<R>,
+    y: CacheAligned<R>,
+    z: CacheAligned<R>,
+    length: CacheAligned<R>,
 }
 
 impl<R: Real> NodeVectors<R> {
@@ -663,15 +894,15 @@ impl<R: Real> NodeVectors<R> {
         let lead = grids.iter().map(|g| node_lead(g.cols)).max().unwrap_or(0);
         let n = BLOCK_EDGES + lead;
         NodeVectors {
-            x: vec![R::ZERO; n],
-            y: vec![R::ZERO; n],
-            z: vec![R::ZERO; n],
-            length: vec![R::ZERO; n],
+            x: CacheAligned::zeros(n),
+            y: CacheAligned::zeros(n),
+            z: CacheAligned::zeros(n),
+            length: CacheAligned::zeros(n),
         }
     }
 
     /// Store at entries `at..at + L` the vectors from nodes `first..first + L` of `grid` to `p`
-    /// (differences in `f64`, then rounded to `R`).
+    /// and their lengths ([`Real::node_lanes`]).
     ///
     /// # Safety
     /// `first + L` must not exceed the grid's node arrays, nor `at + L` this scratch.
@@ -681,31 +912,11 @@ impl<R: Real> NodeVectors<R> {
         grid: &VortexGrid,
         first: usize,
         at: usize,
-        p: [f64; 3],
+        p: R::Target,
     ) {
         // SAFETY: in bounds by the caller's contract.
-        let (nx, ny, nz): ([f64; L], [f64; L], [f64; L]) = unsafe {
-            (
-                lane(&grid.x, first),
-                lane(&grid.y, first),
-                lane(&grid.z, first),
-            )
-        };
-        let (mut x, mut y, mut z, mut length) =
-            ([R::ZERO; L], [R::ZERO; L], [R::ZERO; L], [R::ZERO; L]);
-        for l in 0..L {
-            let (dx, dy, dz) = (
-                R::of(p[0] - nx[l]),
-                R::of(p[1] - ny[l]),
-                R::of(p[2] - nz[l]),
-            );
-            x[l] = dx;
-            y[l] = dy;
-            z[l] = dz;
-            length[l] = (dx * dx + dy * dy + dz * dz).sqrt();
-        }
-        // SAFETY: in bounds by the caller's contract.
         unsafe {
+            let [x, y, z, length] = R::node_lanes::<L>(grid, first, p);
             store_lane(&mut self.x, at, x);
             store_lane(&mut self.y, at, y);
             store_lane(&mut self.z, at, z);
@@ -756,9 +967,9 @@ pub(super) fn edge_kernel<R: Real>(
     gamma: R,
     rc2: R,
 ) -> ([R; 3], R) {
-    let cx = r1[1].mul_add(r2[2], R::ZERO - r1[2] * r2[1]);
-    let cy = r1[2].mul_add(r2[0], R::ZERO - r1[0] * r2[2]);
-    let cz = r1[0].mul_add(r2[1], R::ZERO - r1[1] * r2[0]);
+    let cx = R::cross_term(r1[1], r2[2], r1[2], r2[1]);
+    let cy = R::cross_term(r1[2], r2[0], r1[0], r2[2]);
+    let cz = R::cross_term(r1[0], r2[1], r1[1], r2[0]);
     let c2 = cz.mul_add(cz, cy.mul_add(cy, cx * cx));
     let l12 = l1 * l2;
     let r12 = r1[2].mul_add(r2[2], r1[1].mul_add(r2[1], r1[0] * r2[0]));
@@ -836,7 +1047,7 @@ fn grid_velocity_at_portable<R: Real, const L: usize>(
     rc2: f64,
     v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    let rc2 = R::of(rc2);
+    let (rc2, target) = (R::of(rc2), R::target(p));
     let mut acc = [[R::ZERO; L]; 3];
     let mut total = [[0.0f64; L]; 3];
     for grid in grids {
@@ -857,14 +1068,14 @@ fn grid_velocity_at_portable<R: Real, const L: usize>(
             );
             for at in (0..lead).step_by(L) {
                 // SAFETY: first + at + L <= first + lead and at + L <= lead (asserted).
-                unsafe { v.fill_lanes::<L>(grid, first + at, at, p) };
+                unsafe { v.fill_lanes::<L>(grid, first + at, at, target) };
             }
             for at in (0..n).step_by(L) {
                 let k = first + at;
                 // SAFETY: k + lead + L <= first + lead + n, lead + at + L <= lead + n,
                 // at + cols + L <= n + lead and k + L <= first + n (asserted).
                 unsafe {
-                    v.fill_lanes::<L>(grid, k + lead, lead + at, p);
+                    v.fill_lanes::<L>(grid, k + lead, lead + at, target);
                     let [along_gamma, along_length2, across_gamma, across_length2] = R::edges(grid);
                     accumulate_lane(v, at, 1, along_gamma, along_length2, k, rc2, &mut acc);
                     let (g, s) = (across_gamma, across_length2);
