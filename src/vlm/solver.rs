@@ -930,6 +930,9 @@ pub(super) fn place(
         }
     }
     if let Some(travel) = travel_m {
+        // The shed-line distance is a root search; trailing edges mostly repeat one panel
+        // length, so each run of equal lengths solves it once.
+        let mut last_solved: Option<(f64, f64)> = None;
         for layout in &body.surfaces {
             let m = layout.chordwise;
             for j in 0..=layout.spanwise {
@@ -941,7 +944,14 @@ pub(super) fn place(
                 );
                 let along = sub(b, a);
                 let panel = norm(along);
-                let behind_control_point = shed_line_distance(panel, travel);
+                let behind_control_point = match last_solved {
+                    Some((length, distance)) if length == panel => distance,
+                    _ => {
+                        let distance = shed_line_distance(panel, travel);
+                        last_solved = Some((panel, distance));
+                        distance
+                    }
+                };
                 placed.vortex_nodes[layout.node(m, j)] = add(
                     scale(add(a, b), 0.5),
                     scale(along, behind_control_point / panel),
