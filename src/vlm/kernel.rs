@@ -371,15 +371,14 @@ struct SplitCoordinates {
 
 impl SplitCoordinates {
     fn of(x: &[f64]) -> Self {
-        let (high, low): (Vec<f32>, Vec<f32>) = x.iter().map(|&x| split_f32(x)).unzip();
         SplitCoordinates {
-            high: CacheAligned::from_slice(&high),
-            low: CacheAligned::from_slice(&low),
+            high: CacheAligned::map(x, |x| split_f32(x).0),
+            low: CacheAligned::map(x, |x| split_f32(x).1),
         }
     }
 
     fn negated(&self) -> Self {
-        let negated = |v: &[f32]| v.iter().map(|x| -x).collect();
+        let negated = |v: &[f32]| CacheAligned::map(v, |x| -x);
         SplitCoordinates {
             high: negated(&self.high),
             low: negated(&self.low),
@@ -427,9 +426,9 @@ impl VortexGrid {
             rows,
             cols,
             slots,
-            x: (0..padded).map(|k| node(k)[0]).collect(),
-            y: (0..padded).map(|k| node(k)[1]).collect(),
-            z: (0..padded).map(|k| node(k)[2]).collect(),
+            x: CacheAligned::from_fn(padded, |k| node(k)[0]),
+            y: CacheAligned::from_fn(padded, |k| node(k)[1]),
+            z: CacheAligned::from_fn(padded, |k| node(k)[2]),
             along_gamma: CacheAligned::zeros(slots),
             along_length2: CacheAligned::zeros(slots),
             across_gamma: CacheAligned::zeros(slots),
@@ -461,7 +460,7 @@ impl VortexGrid {
         }
         grid.single = grid
             .double_edges()
-            .map(|w| w.iter().map(|&x| x as f32).collect());
+            .map(|w| CacheAligned::map(w, |x| x as f32));
         grid.single_nodes = [&grid.x, &grid.y, &grid.z].map(|w| SplitCoordinates::of(w));
         grid
     }
@@ -495,9 +494,9 @@ impl VortexGrid {
     /// The mirror image in the plane y = 0. A reflection reverses the sense of rotation, so each
     /// image edge carries the opposite circulation.
     pub fn mirror_image(&self) -> VortexGrid {
-        let negated = |v: &[f64]| v.iter().map(|g| -g).collect();
+        let negated = |v: &[f64]| CacheAligned::map(v, |g| -g);
         let [along_gamma, along_length2, across_gamma, across_length2] = &self.single;
-        let negated_single = |v: &[f32]| v.iter().map(|g| -g).collect();
+        let negated_single = |v: &[f32]| CacheAligned::map(v, |g| -g);
         let [x, y, z] = &self.single_nodes;
         VortexGrid {
             y: negated(&self.y),
@@ -796,9 +795,9 @@ impl<T: Copy + Default> CacheAligned<T> {
             .expect("buffer size within the address space")
     }
 
-    /// A copy of `values`.
-    fn from_slice(values: &[T]) -> Self {
-        let layout = Self::layout(values.len());
+    /// The `len` values `value(0), value(1), ...`, written straight into the aligned buffer.
+    fn from_fn(len: usize, mut value: impl FnMut(usize) -> T) -> Self {
+        let layout = Self::layout(len);
         let data = if layout.size() == 0 {
             std::ptr::NonNull::dangling()
         } else {
@@ -807,21 +806,23 @@ impl<T: Copy + Default> CacheAligned<T> {
             let Some(data) = std::ptr::NonNull::new(raw) else {
                 std::alloc::handle_alloc_error(layout)
             };
-            // SAFETY: `data` holds `values.len()` elements and does not overlap `values`.
-            unsafe {
-                std::ptr::copy_nonoverlapping(values.as_ptr(), data.as_ptr(), values.len());
+            for k in 0..len {
+                // SAFETY: `data` has room for `len` elements; `T: Copy` needs no drop.
+                unsafe { data.as_ptr().add(k).write(value(k)) };
             }
             data
         };
-        CacheAligned {
-            data,
-            len: values.len(),
-        }
+        CacheAligned { data, len }
     }
 
     /// `n` default values.
     fn zeros(n: usize) -> Self {
-        Self::from_slice(&vec![T::default(); n])
+        Self::from_fn(n, |_| T::default())
+    }
+
+    /// `values` mapped by `f`.
+    fn map<U: Copy + Default>(values: &[U], mut f: impl FnMut(U) -> T) -> Self {
+        Self::from_fn(values.len(), |k| f(values[k]))
     }
 }
 
@@ -829,7 +830,7 @@ impl<T: Copy + Default> Drop for CacheAligned<T> {
     fn drop(&mut self) {
         let layout = Self::layout(self.len);
         if layout.size() != 0 {
-            // SAFETY: allocated in `from_slice` with this layout.
+            // SAFETY: allocated in `from_fn` with this layout.
             unsafe { std::alloc::dealloc(self.data.as_ptr().cast(), layout) }
         }
     }
@@ -837,19 +838,13 @@ impl<T: Copy + Default> Drop for CacheAligned<T> {
 
 impl<T: Copy + Default> Default for CacheAligned<T> {
     fn default() -> Self {
-        Self::from_slice(&[])
-    }
-}
-
-impl<T: Copy + Default> FromIterator<T> for CacheAligned<T> {
-    fn from_iter<I: IntoIterator<Item = T>>(values: I) -> Self {
-        Self::from_slice(&values.into_iter().collect::<Vec<T>>())
+        Self::zeros(0)
     }
 }
 
 impl<T: Copy + Default> Clone for CacheAligned<T> {
     fn clone(&self) -> Self {
-        Self::from_slice(self)
+        Self::map(self, |x| x)
     }
 }
 
@@ -1596,6 +1591,25 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn grid_arrays_start_on_cache_lines_through_clones_and_mirrors() {
+        let grid = wavy_grid(false);
+        for g in [grid.clone(), grid.mirror_image(), grid] {
+            let starts = [&g.x, &g.y, &g.z, &g.along_gamma, &g.across_length2]
+                .map(|w| w.as_ptr() as usize)
+                .into_iter()
+                .chain(g.single.iter().map(|w| w.as_ptr() as usize))
+                .chain(g.single_nodes.iter().map(|w| w.low.as_ptr() as usize));
+            for start in starts {
+                assert_eq!(start % CACHE_LINE, 0, "array at {start:#x}");
+            }
+        }
+        let empty = CacheAligned::<f32>::zeros(0);
+        assert!(empty.is_empty() && empty.clone().is_empty());
+        let values = CacheAligned::from_fn(5, |k| k as f64);
+        assert_eq!(&*values.clone(), &[0.0, 1.0, 2.0, 3.0, 4.0]);
     }
 
     #[test]
