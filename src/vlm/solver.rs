@@ -368,14 +368,21 @@ impl UnsteadySolver {
     /// to [`UnsteadySolver::convect_wake`] followed by [`UnsteadySolver::advance_convected`]. On
     /// error the state is unchanged.
     pub fn advance(&mut self, dt: f64, q: &[f64], qdot: &[f64]) -> Result<(), VlmError> {
-        let convected = self.convect_wake(dt)?;
-        self.advance_convected(&convected, q, qdot)
+        on_pool_thread(|| {
+            let convected = self.convect_wake_on_this_thread(dt)?;
+            self.advance_convected_on_this_thread(&convected, q, qdot)
+        })
     }
 
     /// The first part of a step: every wake node displaced by its local velocity (free wake, eq. 2)
     /// or by the free stream (prescribed wake) over `dt` (s). Depends only on the current state,
     /// not on the end-of-step motion.
     pub fn convect_wake(&self, dt: f64) -> Result<ConvectedWake, VlmError> {
+        on_pool_thread(|| self.convect_wake_on_this_thread(dt))
+    }
+
+    /// [`UnsteadySolver::convect_wake`] run on the calling thread.
+    fn convect_wake_on_this_thread(&self, dt: f64) -> Result<ConvectedWake, VlmError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(VlmError::InvalidInput(format!(
                 "time step dt = {dt} s must be positive and finite"
@@ -438,6 +445,16 @@ impl UnsteadySolver {
     /// solve the circulation and compute the loads. `convected` must come from
     /// [`UnsteadySolver::convect_wake`] on this same state. On error the state is unchanged.
     pub fn advance_convected(
+        &mut self,
+        convected: &ConvectedWake,
+        q: &[f64],
+        qdot: &[f64],
+    ) -> Result<(), VlmError> {
+        on_pool_thread(|| self.advance_convected_on_this_thread(convected, q, qdot))
+    }
+
+    /// [`UnsteadySolver::advance_convected`] run on the calling thread.
+    fn advance_convected_on_this_thread(
         &mut self,
         convected: &ConvectedWake,
         q: &[f64],
@@ -960,6 +977,14 @@ pub(super) fn place(
         }
     }
     Ok(placed)
+}
+
+/// Run `work` on a thread of rayon's pool: the calling thread's own pool if it is one of its
+/// workers (then inline), else the global pool, the caller waiting. A step runs several parallel
+/// sums; forked from a worker, each wakes at most the other workers, where from an outside thread
+/// each would also hand off to the pool and back (5 to 10 % of the peer cases' time on two cores).
+fn on_pool_thread<T: Send>(work: impl FnOnce() -> T + Send) -> T {
+    rayon::scope(|_| work())
 }
 
 /// The influence matrix A (row-major): normal velocity at control point i induced by ring j of
