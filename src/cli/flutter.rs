@@ -585,13 +585,12 @@ fn history(case: &AeroelasticCase, speed: f64, args: &Args) -> anyhow::Result<()
     // One wake row a step, each U dt long as shed.
     let drawn_rows = (chords * case.aero.surfaces[0].root_chord_m / (speed * dt)).ceil();
     println!("{} at {speed} m/s: {steps} steps of {dt:.5} s", case.name);
-    if let Some(start) = run.aero().steady_start().filter(|s| !s.settled()) {
-        eprintln!(
-            "uvlm-fmu: warning: the steady start's free wake did not settle: its last of {} \
-             relaxation sweeps still moved a node {:.3e} m (tolerance {:.1e} m); the run starts \
-             from that wake, so its history depends on it at about a percent (docs/analyses.md)",
-            start.sweeps, start.last_move_m, start.tolerance_m
-        );
+    if let Some(warning) = run
+        .aero()
+        .steady_start()
+        .and_then(|s| s.unsettled_warning())
+    {
+        eprintln!("uvlm-fmu: warning: {warning}");
     }
     let mut vtk = (args.vtk_every > 0)
         .then(|| VtkSeries::create(&args.out.join("vtk"), "wing"))

@@ -233,4 +233,10 @@ pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
 
     /// Advance from `t` to `t + h` (s) under the current inputs; outputs then refer to `t + h`.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError>;
+
+    /// Warnings of the call that just succeeded, taken out of the model (default: none). The C ABI
+    /// logs each under `logStatusWarning` and returns fmi2Warning instead of fmi2OK.
+    fn take_warnings(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }

@@ -86,6 +86,8 @@ pub trait DynModel: Send + Any {
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelError>;
     /// See [`Model::do_step`].
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError>;
+    /// See [`Model::take_warnings`].
+    fn take_warnings(&mut self) -> Vec<String>;
 
     /// A complete copy of the state (an FMU state).
     fn clone_box(&self) -> Box<dyn DynModel>;
@@ -133,6 +135,9 @@ impl<M: Model> DynModel for M {
     }
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
         Model::do_step(self, t, h)
+    }
+    fn take_warnings(&mut self) -> Vec<String> {
+        Model::take_warnings(self)
     }
     fn clone_box(&self) -> Box<dyn DynModel> {
         Box::new(self.clone())

@@ -165,6 +165,9 @@ pub struct UvlmAero {
     /// The solver, present after initialization; with `gust_shape = input` its gust holds the
     /// history of w_gust, so that a saved state restores it.
     solver: Option<UnsteadySolver>,
+    /// Warnings of the last call, for fmi2Warning (not part of the FMU state).
+    #[serde(skip)]
+    warnings: Vec<String>,
 }
 
 /// Bytes in a GiB.
@@ -720,6 +723,7 @@ impl Model for UvlmAero {
             w_gust: 0.0,
             w_gust_derivatives: [0.0; 2],
             solver: None,
+            warnings: Vec::new(),
         })
     }
 
@@ -876,11 +880,18 @@ impl Model for UvlmAero {
             solver.start_from_steady(&self.q[..n]).map_err(|e| {
                 ModelError::new(format!("start = 'steady': the steady solution failed: {e}"))
             })?;
+            let unsettled = solver.steady_start().and_then(|s| s.unsettled_warning());
+            self.warnings
+                .extend(unsettled.map(|w| format!("start = 'steady': {w}")));
         }
         self.motion = self.q;
         self.earlier_motion = None;
         self.solver = Some(solver);
         self.check_outputs().map_err(ModelError::new)
+    }
+
+    fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
@@ -1171,6 +1182,40 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn an_unsettled_steady_free_wake_is_a_warning_and_a_settled_one_is_not() {
+        let steady_free_wake = |core_radius_m: f64, spanwise: i32| {
+            let mut model = UvlmAero::instantiate(None).unwrap();
+            model.set_string(5, "steady").unwrap();
+            model
+                .set_real(parameter("core_radius_m"), core_radius_m)
+                .unwrap();
+            model
+                .set_integer(parameter("spanwise_panels"), spanwise)
+                .unwrap();
+            model.initialize(0.0).unwrap();
+            let start = *model.solver.as_ref().unwrap().steady_start().unwrap();
+            (start, model.take_warnings(), model.take_warnings())
+        };
+        // The default 4 x 8 lattice with its 1e-3 chord core settles in 16 sweeps.
+        let (start, warnings, _) = steady_free_wake(1e-3, 8);
+        assert!(
+            start.settled() && warnings.is_empty(),
+            "{start:?} {warnings:?}"
+        );
+        // 16 spanwise panels and the paper's 1e-4 chord core: the last sweep still moves nodes.
+        let (start, warnings, again) = steady_free_wake(1e-4, 16);
+        assert!(!start.settled(), "{start:?}");
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0]
+                .starts_with("start = 'steady': the steady start's free wake did not settle"),
+            "{}",
+            warnings[0]
+        );
+        assert!(again.is_empty(), "a warning is taken once");
     }
 
     #[test]

@@ -124,6 +124,19 @@ impl SteadyStart {
     pub fn settled(&self) -> bool {
         self.last_move_m < self.tolerance_m
     }
+
+    /// One line telling the user that the wake did not settle and what that means, or `None`
+    /// when it settled. The CLI prints it on stderr, UvlmAero.fmu logs it with fmi2Warning.
+    pub fn unsettled_warning(&self) -> Option<String> {
+        (!self.settled()).then(|| {
+            format!(
+                "the steady start's free wake did not settle: its last of {} relaxation sweeps \
+                 still moved a node {:.3e} m (tolerance {:.1e} m); the run starts from that wake, \
+                 so its history depends on it at about a percent (docs/analyses.md)",
+                self.sweeps, self.last_move_m, self.tolerance_m
+            )
+        })
+    }
 }
 
 /// The unsteady vortex-lattice solver. A clone is its complete state: lattice, wake geometry and

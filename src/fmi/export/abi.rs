@@ -55,7 +55,7 @@ fn report_without_logger(function: &str, message: &str) {
 }
 
 /// Run `body` on the instance `c` if the call is allowed in its state, catching panics, logging
-/// failures and entering the error state on fmi2Error.
+/// failures and the model's warnings (fmi2Warning), and entering the error state on fmi2Error.
 unsafe fn guarded(
     c: fmi2Component,
     function: &'static str,
@@ -95,7 +95,19 @@ unsafe fn guarded(
         )))
     };
     match outcome {
-        Ok(()) => fmi2Status::fmi2OK,
+        Ok(()) => {
+            let warnings = instance.take_warnings();
+            for warning in &warnings {
+                instance
+                    .logger
+                    .status(fmi2Status::fmi2Warning, &format!("{function}: {warning}"));
+            }
+            if warnings.is_empty() {
+                fmi2Status::fmi2OK
+            } else {
+                fmi2Status::fmi2Warning
+            }
+        }
         Err(Failure::Discard(m)) => {
             instance
                 .logger

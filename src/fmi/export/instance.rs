@@ -145,6 +145,11 @@ impl Instance {
         Ok(())
     }
 
+    /// The warnings of the call that just succeeded (see `Model::take_warnings`).
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        self.model.take_warnings()
+    }
+
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> CallResult {
         self.layer.phase = Phase::Terminated;

@@ -26,7 +26,12 @@ struct Integrator {
     u: f64,
     du_dt: f64,
     y: f64,
+    #[serde(skip)]
+    warnings: Vec<String>,
 }
+
+/// Gains above this initialize with a warning.
+const LARGE_GAIN: f64 = 1e3;
 
 const GAIN: u32 = 0;
 const MAX_STEP: u32 = 1;
@@ -118,6 +123,7 @@ impl Model for Integrator {
             u: 0.0,
             du_dt: 0.0,
             y: 0.0,
+            warnings: Vec::new(),
         })
     }
     fn set_real(&mut self, vr: ValueReference, value: f64) -> Result<(), ModelError> {
@@ -174,7 +180,16 @@ impl Model for Integrator {
                 self.gain
             )));
         }
+        if self.gain > LARGE_GAIN {
+            self.warnings.push(format!(
+                "gain = {} is over {LARGE_GAIN}: the output may overflow",
+                self.gain
+            ));
+        }
         Ok(())
+    }
+    fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
     }
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), StepError> {
         if self.panic_on_step {
@@ -506,6 +521,33 @@ fn instantiate_rejects_unknown_guids_types_and_non_file_resources() {
         fmi2Instantiate(ptr::null(), 1, ptr::null(), ptr::null(), ptr::null(), 0, 0)
     }
     .is_null());
+}
+
+#[test]
+fn a_model_warning_is_fmi2warning_with_its_message_once() {
+    let h = Harness::new();
+    let c = h.instantiate();
+    unsafe {
+        set(c, GAIN, 2.0 * LARGE_GAIN);
+        assert_eq!(
+            fmi2SetupExperiment(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2Status::fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(c), fmi2Status::fmi2Warning);
+        let (status, category, message) = h.messages().last().cloned().unwrap();
+        assert_eq!(
+            (status, category.as_str()),
+            (fmi2Status::fmi2Warning as i32, "logStatusWarning")
+        );
+        assert!(
+            message.contains("fmi2ExitInitializationMode: gain = 2000 is over 1000"),
+            "{message}"
+        );
+        // A warning does not stop the instance, and it is reported once.
+        assert_eq!(fmi2DoStep(c, 0.0, 0.5, FMI2_TRUE), fmi2Status::fmi2OK);
+        fmi2FreeInstance(c);
+    }
 }
 
 #[test]
