@@ -94,20 +94,16 @@ unsafe fn guarded(
             allowed.names()
         )))
     };
+    // Warnings are logged whatever the outcome, so that none is left to a later call.
+    let warnings = instance.take_warnings();
+    for warning in &warnings {
+        instance
+            .logger
+            .status(fmi2Status::fmi2Warning, &format!("{function}: {warning}"));
+    }
     match outcome {
-        Ok(()) => {
-            let warnings = instance.take_warnings();
-            for warning in &warnings {
-                instance
-                    .logger
-                    .status(fmi2Status::fmi2Warning, &format!("{function}: {warning}"));
-            }
-            if warnings.is_empty() {
-                fmi2Status::fmi2OK
-            } else {
-                fmi2Status::fmi2Warning
-            }
-        }
+        Ok(()) if warnings.is_empty() => fmi2Status::fmi2OK,
+        Ok(()) => fmi2Status::fmi2Warning,
         Err(Failure::Discard(m)) => {
             instance
                 .logger
