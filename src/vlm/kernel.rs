@@ -26,6 +26,8 @@
 //! cores with rayon, in a few large chunks per thread.
 
 use rayon::prelude::*;
+
+use super::aligned::CacheAligned;
 use serde::{Deserialize, Serialize};
 
 /// 1 / (4 pi)
@@ -495,21 +497,27 @@ impl VortexGrid {
     /// image edge carries the opposite circulation.
     pub fn mirror_image(&self) -> VortexGrid {
         let negated = |v: &[f64]| CacheAligned::map(v, |g| -g);
-        let [along_gamma, along_length2, across_gamma, across_length2] = &self.single;
         let negated_single = |v: &[f32]| CacheAligned::map(v, |g| -g);
+        let [along_gamma, along_length2, across_gamma, across_length2] = &self.single;
         let [x, y, z] = &self.single_nodes;
         VortexGrid {
+            rows: self.rows,
+            cols: self.cols,
+            slots: self.slots,
+            x: self.x.clone(),
             y: negated(&self.y),
-            single_nodes: [x.clone(), y.negated(), z.clone()],
+            z: self.z.clone(),
             along_gamma: negated(&self.along_gamma),
+            along_length2: self.along_length2.clone(),
             across_gamma: negated(&self.across_gamma),
+            across_length2: self.across_length2.clone(),
             single: [
                 negated_single(along_gamma),
                 along_length2.clone(),
                 negated_single(across_gamma),
                 across_length2.clone(),
             ],
-            ..self.clone()
+            single_nodes: [x.clone(), y.negated(), z.clone()],
         }
     }
 
@@ -772,108 +780,6 @@ pub const SINGLE_PRECISION_TOLERANCE: f64 = 1e-5;
 
 /// Lanes of the single-precision grid loop (one AVX-512 register of `f32`).
 pub(super) const SINGLE_LANES: usize = 16;
-
-/// Bytes of a cache line, and of an AVX-512 register.
-const CACHE_LINE: usize = 64;
-
-/// A fixed-length buffer of numbers whose first element starts a cache line, so that the lanes
-/// the loops read from multiples of a register's width never straddle two lines.
-struct CacheAligned<T: Copy + Default> {
-    data: std::ptr::NonNull<T>,
-    len: usize,
-}
-
-// SAFETY: a `CacheAligned` owns its buffer as a `Vec` would.
-unsafe impl<T: Copy + Default + Send> Send for CacheAligned<T> {}
-// SAFETY: shared access is read-only, as for a `Vec`.
-unsafe impl<T: Copy + Default + Sync> Sync for CacheAligned<T> {}
-
-impl<T: Copy + Default> CacheAligned<T> {
-    fn layout(len: usize) -> std::alloc::Layout {
-        std::alloc::Layout::array::<T>(len)
-            .and_then(|l| l.align_to(CACHE_LINE))
-            .expect("buffer size within the address space")
-    }
-
-    /// The `len` values `value(0), value(1), ...`, written straight into the aligned buffer.
-    fn from_fn(len: usize, mut value: impl FnMut(usize) -> T) -> Self {
-        let layout = Self::layout(len);
-        let data = if layout.size() == 0 {
-            std::ptr::NonNull::dangling()
-        } else {
-            // SAFETY: the layout has a non-zero size.
-            let raw = unsafe { std::alloc::alloc(layout) }.cast::<T>();
-            let Some(data) = std::ptr::NonNull::new(raw) else {
-                std::alloc::handle_alloc_error(layout)
-            };
-            for k in 0..len {
-                // SAFETY: `data` has room for `len` elements; `T: Copy` needs no drop.
-                unsafe { data.as_ptr().add(k).write(value(k)) };
-            }
-            data
-        };
-        CacheAligned { data, len }
-    }
-
-    /// `n` default values.
-    fn zeros(n: usize) -> Self {
-        Self::from_fn(n, |_| T::default())
-    }
-
-    /// `values` mapped by `f`.
-    fn map<U: Copy + Default>(values: &[U], mut f: impl FnMut(U) -> T) -> Self {
-        Self::from_fn(values.len(), |k| f(values[k]))
-    }
-}
-
-impl<T: Copy + Default> Drop for CacheAligned<T> {
-    fn drop(&mut self) {
-        let layout = Self::layout(self.len);
-        if layout.size() != 0 {
-            // SAFETY: allocated in `from_fn` with this layout.
-            unsafe { std::alloc::dealloc(self.data.as_ptr().cast(), layout) }
-        }
-    }
-}
-
-impl<T: Copy + Default> Default for CacheAligned<T> {
-    fn default() -> Self {
-        Self::zeros(0)
-    }
-}
-
-impl<T: Copy + Default> Clone for CacheAligned<T> {
-    fn clone(&self) -> Self {
-        Self::map(self, |x| x)
-    }
-}
-
-impl<T: Copy + Default + PartialEq> PartialEq for CacheAligned<T> {
-    fn eq(&self, other: &Self) -> bool {
-        **self == **other
-    }
-}
-
-impl<T: Copy + Default + std::fmt::Debug> std::fmt::Debug for CacheAligned<T> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_list().entries(self.iter()).finish()
-    }
-}
-
-impl<T: Copy + Default> std::ops::Deref for CacheAligned<T> {
-    type Target = [T];
-    fn deref(&self) -> &[T] {
-        // SAFETY: `data` holds `len` initialized elements (or is dangling with `len` zero).
-        unsafe { std::slice::from_raw_parts(self.data.as_ptr(), self.len) }
-    }
-}
-
-impl<T: Copy + Default> std::ops::DerefMut for CacheAligned<T> {
-    fn deref_mut(&mut self) -> &mut [T] {
-        // SAFETY: as in `deref`, and `&mut self` makes the access unique.
-        unsafe { std::slice::from_raw_parts_mut(self.data.as_ptr(), self.len) }
-    }
-}
 
 /// Vectors r = P - node (m) and their lengths |r| for one block of grid nodes: per-task scratch.
 struct NodeVectors<R: Real> {
@@ -1595,6 +1501,7 @@ mod tests {
 
     #[test]
     fn grid_arrays_start_on_cache_lines_through_clones_and_mirrors() {
+        use crate::vlm::aligned::CACHE_LINE;
         let grid = wavy_grid(false);
         for g in [grid.clone(), grid.mirror_image(), grid] {
             let starts = [&g.x, &g.y, &g.z, &g.along_gamma, &g.across_length2]
@@ -1606,10 +1513,6 @@ mod tests {
                 assert_eq!(start % CACHE_LINE, 0, "array at {start:#x}");
             }
         }
-        let empty = CacheAligned::<f32>::zeros(0);
-        assert!(empty.is_empty() && empty.clone().is_empty());
-        let values = CacheAligned::from_fn(5, |k| k as f64);
-        assert_eq!(&*values.clone(), &[0.0, 1.0, 2.0, 3.0, 4.0]);
     }
 
     #[test]

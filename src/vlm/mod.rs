@@ -27,6 +27,7 @@
 //! - [`nondim`]: the paper's nondimensionalization.
 //! - [`validation`]: the validation suite against the classical references.
 
+mod aligned;
 pub mod config;
 pub mod geometry;
 pub mod gust;
