@@ -13,16 +13,15 @@ const TOLERANCES: [f64; 6] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8];
 
 fn assert_within_tolerances(segments: usize) -> Vec<f64> {
     let (grid, points) = rolled_up_wake_of_size(segments);
-    let list = grid.segments();
     let direct = direct_velocity(&grid, &points);
     TOLERANCES
         .iter()
         .map(|&tolerance| {
-            let error = relative_error(&direct, &tree_velocity(&list, &points, tolerance));
+            let error = relative_error(&direct, &tree_velocity(&grid, &points, tolerance));
             assert!(
                 error <= tolerance,
                 "{} segments, tolerance {tolerance:e}: max error / max speed = {error:e}",
-                list.len()
+                grid.segments().len()
             );
             error
         })
@@ -46,13 +45,12 @@ fn velocity_at_every_node_of_a_ten_thousand_segment_wake_is_within_tolerance() {
 #[test]
 fn same_input_gives_the_same_bits_on_one_thread_and_on_all() {
     let (grid, points) = rolled_up_wake_of_size(10_000);
-    let list = grid.segments();
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .expect("pool")
-            .install(|| tree_velocity(&list, &points, 1e-4))
+            .install(|| tree_velocity(&grid, &points, 1e-4))
     };
     let once = run(2);
     let bits = |v: &[[f64; 3]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();

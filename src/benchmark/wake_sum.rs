@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use super::cases::{CaseResult, PeerCase};
 use crate::vlm::kernel::{
-    add_grid_induced_velocity, Precision, SegmentSet, VortexGrid, SINGLE_PRECISION_TOLERANCE,
+    add_grid_induced_velocity, Precision, VortexGrid, SINGLE_PRECISION_TOLERANCE,
 };
 use crate::vlm::treecode::{add_tree_induced_velocity, TreeParameters};
 use crate::vlm::WakeSummation;
@@ -100,7 +100,7 @@ pub fn direct_velocity(grid: &VortexGrid, points: &[[f64; 3]]) -> Vec<[f64; 3]> 
 ///
 /// # Panics
 /// If the tolerance is tighter than the treecode serves (a programming error of the caller).
-pub fn tree_velocity(segments: &SegmentSet, points: &[[f64; 3]], tolerance: f64) -> Vec<[f64; 3]> {
+pub fn tree_velocity(grid: &VortexGrid, points: &[[f64; 3]], tolerance: f64) -> Vec<[f64; 3]> {
     let parameters = TreeParameters::for_tolerance(tolerance).expect("a tolerance the tree serves");
     // The precision a free wake with this tolerance sums in (UvlmConfig::summation_precision).
     let precision = if tolerance >= SINGLE_PRECISION_TOLERANCE {
@@ -111,7 +111,7 @@ pub fn tree_velocity(segments: &SegmentSet, points: &[[f64; 3]], tolerance: f64)
     let mut v = vec![[0.0; 3]; points.len()];
     add_tree_induced_velocity(
         precision,
-        segments,
+        std::slice::from_ref(grid),
         points,
         CORE_RADIUS_M,
         parameters,
@@ -152,14 +152,14 @@ fn timed<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 /// The accuracy rows: every tolerance on a wake of about `segments` segments.
 pub fn accuracy(segments: usize, tolerances: &[f64]) -> Vec<WakeSumRow> {
     let (grid, points) = rolled_up_wake_of_size(segments);
-    let list = grid.segments();
+    let segments = grid.segments().len();
     let (direct_s, direct) = timed(1, || direct_velocity(&grid, &points));
     tolerances
         .iter()
         .map(|&tolerance| {
-            let (tree_s, tree) = timed(1, || tree_velocity(&list, &points, tolerance));
+            let (tree_s, tree) = timed(1, || tree_velocity(&grid, &points, tolerance));
             WakeSumRow {
-                segments: list.len(),
+                segments,
                 points: points.len(),
                 tolerance,
                 relative_error: relative_error(&direct, &tree),
@@ -182,16 +182,16 @@ pub fn cost_growth(
         .iter()
         .map(|&size| {
             let (grid, points) = rolled_up_wake_of_size(size);
-            let list = grid.segments();
-            let (tree_s, tree) = timed(repeats, || tree_velocity(&list, &points, tolerance));
-            let (direct_s, error) = if list.len() <= direct_limit {
+            let segments = grid.segments().len();
+            let (tree_s, tree) = timed(repeats, || tree_velocity(&grid, &points, tolerance));
+            let (direct_s, error) = if segments <= direct_limit {
                 let (t, direct) = timed(repeats, || direct_velocity(&grid, &points));
                 (Some(t), relative_error(&direct, &tree))
             } else {
                 (None, f64::NAN)
             };
             WakeSumRow {
-                segments: list.len(),
+                segments,
                 points: points.len(),
                 tolerance,
                 relative_error: error,

@@ -536,6 +536,34 @@ impl VortexGrid {
         set
     }
 
+    /// Node (i, j) (m).
+    pub(super) fn node(&self, i: usize, j: usize) -> [f64; 3] {
+        let k = i * self.cols + j;
+        [self.x[k], self.y[k], self.z[k]]
+    }
+
+    /// Append to `set` the edges of the slots (i, j) with i in `rows` and j in `cols` that carry
+    /// circulation, slot by slot (the edge along the row, then the edge across rows): a patch of
+    /// the sheet. Patches that tile `0..rows() x 0..cols()` hold every edge once.
+    pub(super) fn append_patch_segments(
+        &self,
+        rows: std::ops::Range<usize>,
+        cols: std::ops::Range<usize>,
+        set: &mut SegmentSet,
+    ) {
+        for i in rows {
+            for j in cols.clone() {
+                let k = i * self.cols + j;
+                if self.along_gamma[k] != 0.0 {
+                    set.push(self.node(i, j), self.node(i, j + 1), self.along_gamma[k]);
+                }
+                if self.across_gamma[k] != 0.0 {
+                    set.push(self.node(i, j), self.node(i + 1, j), self.across_gamma[k]);
+                }
+            }
+        }
+    }
+
     /// Append the edges with non-zero circulation to `set`.
     pub fn append_segments(&self, set: &mut SegmentSet) {
         let node = |k: usize| [self.x[k], self.y[k], self.z[k]];
@@ -838,7 +866,7 @@ impl<R: Real> NodeVectors<R> {
 /// # Safety
 /// `from + L <= w.len()`.
 #[inline(always)]
-unsafe fn lane<T: Copy, const L: usize>(w: &[T], from: usize) -> [T; L] {
+pub(super) unsafe fn lane<T: Copy, const L: usize>(w: &[T], from: usize) -> [T; L] {
     debug_assert!(from + L <= w.len());
     // SAFETY: in bounds by the caller's contract; [T; L] is aligned as T.
     unsafe { w.as_ptr().add(from).cast::<[T; L]>().read() }

@@ -41,9 +41,10 @@
 
 use rayon::prelude::*;
 
+use super::aligned::CacheAligned;
 use super::config::{UvlmConfig, WakeSummation};
 use super::kernel::{
-    add_grid_induced_velocity_in, edge_kernel, on_widest_instruction_set, Precision, Real,
+    add_grid_induced_velocity_in, edge_kernel, lane, on_widest_instruction_set, Precision, Real,
     SegmentSet, VortexGrid, INV_FOUR_PI, LANES, SINGLE_LANES,
 };
 
@@ -178,13 +179,9 @@ pub fn add_lattice_velocity(
     match tree {
         None => add_grid_induced_velocity_in(precision, grids, points, config.core_radius_m, out),
         Some(parameters) => {
-            let mut sources = SegmentSet::with_capacity(segments);
-            for grid in grids {
-                grid.append_segments(&mut sources);
-            }
             add_tree_induced_velocity(
                 precision,
-                &sources,
+                grids,
                 points,
                 config.core_radius_m,
                 parameters,
@@ -194,68 +191,48 @@ pub fn add_lattice_velocity(
     }
 }
 
-/// Add to `out[i]` the velocity (m/s) induced at `points[i]` by `segments`, by the treecode with
-/// `parameters` in `precision`, whatever the problem size. `core_radius_m` is the vortex core
-/// radius (m).
+/// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, by the
+/// treecode with `parameters` in `precision`, whatever the problem size. `core_radius_m` is the
+/// vortex core radius (m).
 ///
 /// # Panics
 /// If `points` and `out` differ in length (a programming error).
 pub fn add_tree_induced_velocity(
     precision: Precision,
-    segments: &SegmentSet,
+    grids: &[VortexGrid],
     points: &[[f64; 3]],
     core_radius_m: f64,
     parameters: TreeParameters,
     out: &mut [[f64; 3]],
 ) {
     assert_eq!(points.len(), out.len(), "one output per target point");
-    if points.is_empty() || segments.is_empty() {
+    let sources = SourceTree::of_grids(grids);
+    if points.is_empty() || sources.segments.is_empty() {
         return;
     }
     match precision {
         Precision::Double => {
-            tree_sum::<f64, LANES>(segments, points, core_radius_m, parameters, out);
+            tree_sum::<f64, LANES>(&sources, points, core_radius_m, parameters, out);
         }
         Precision::Single => {
-            tree_sum::<f32, SINGLE_LANES>(segments, points, core_radius_m, parameters, out);
+            tree_sum::<f32, SINGLE_LANES>(&sources, points, core_radius_m, parameters, out);
         }
     }
 }
 
 /// The treecode in `R` with `L` target lanes.
 fn tree_sum<R: Real, const L: usize>(
-    segments: &SegmentSet,
+    sources: &SourceTree,
     points: &[[f64; 3]],
     core_radius_m: f64,
     parameters: TreeParameters,
     out: &mut [[f64; 3]],
 ) {
-    let targets = Tree::build(points.to_vec(), None, TARGET_LEAF);
-    let midpoints: Vec<[f64; 3]> = (0..segments.len())
-        .map(|k| {
-            let (a, b) = segment_ends(segments, k);
-            std::array::from_fn(|d| 0.5 * (a[d] + b[d]))
-        })
-        .collect();
-    let sources = Tree::build(midpoints, Some(segments), SOURCE_LEAF);
-    let sorted = permuted(segments, &sources.order);
+    let targets = TargetTree::build(points.to_vec());
     let terms = MultiIndices::new(parameters.order);
-    let moments = Moments::of(&sources, &sorted, &terms);
-    let length2: Vec<f64> = (0..sorted.len())
-        .map(|k| {
-            let (a, b) = segment_ends(&sorted, k);
-            let r0: [f64; 3] = std::array::from_fn(|d| b[d] - a[d]);
-            if sorted.gamma[k] == 0.0 {
-                0.0
-            } else {
-                r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]
-            }
-        })
-        .collect();
+    let moments = Moments::of(sources, &terms);
     let field = Field {
-        sources: &sources,
-        sorted: &sorted,
-        length2: &length2,
+        sources,
         terms: &terms,
         moments: &moments,
         parameters,
@@ -264,10 +241,10 @@ fn tree_sum<R: Real, const L: usize>(
 
     // Velocities in the target tree's order, leaf by leaf (each leaf one task).
     let mut velocity = vec![[0.0; 3]; points.len()];
-    let mut pieces: Vec<(usize, &mut [[f64; 3]])> = Vec::with_capacity(targets.leaves.len());
+    let mut pieces: Vec<(usize, &mut [[f64; 3]])> = Vec::with_capacity(targets.boxes.leaves.len());
     let mut rest: &mut [[f64; 3]] = &mut velocity;
-    for &leaf in &targets.leaves {
-        let n = targets.nodes[leaf].len();
+    for &leaf in &targets.boxes.leaves {
+        let n = targets.boxes.nodes[leaf].len();
         let (head, tail) = rest.split_at_mut(n);
         pieces.push((leaf, head));
         rest = tail;
@@ -290,16 +267,6 @@ fn tree_sum<R: Real, const L: usize>(
 /// Ends A and B of segment `k` (m).
 fn segment_ends(s: &SegmentSet, k: usize) -> ([f64; 3], [f64; 3]) {
     ([s.ax[k], s.ay[k], s.az[k]], [s.bx[k], s.by[k], s.bz[k]])
-}
-
-/// `s` reordered so that segment i of the result is segment `order[i]` of `s`.
-fn permuted(s: &SegmentSet, order: &[usize]) -> SegmentSet {
-    let mut out = SegmentSet::with_capacity(order.len());
-    for &k in order {
-        let (a, b) = segment_ends(s, k);
-        out.push(a, b, s.gamma[k]);
-    }
-    out
 }
 
 /// One box of a tree: the items `begin..end` of the tree's order.
@@ -329,92 +296,43 @@ impl Node {
     }
 }
 
-/// A binary tree of bounding boxes over points (targets) or segments (sources, boxed by both
-/// ends but ordered by their midpoints).
-struct Tree {
+/// The boxes of a binary tree, numbered in preorder (children after their parent, the first
+/// child's subtree before the second's), and its leaves in tree order (their item ranges tile
+/// the tree's items).
+struct Boxes {
     nodes: Vec<Node>,
-    /// Item index (into the caller's points or segments) at each position of the tree order.
-    order: Vec<usize>,
-    /// Positions of the items (targets: the points; sources: midpoints), in the caller's order.
-    positions: Vec<[f64; 3]>,
-    /// Leaves in tree order (their ranges tile `0..order.len()`).
     leaves: Vec<usize>,
 }
 
-impl Tree {
-    /// The tree of `positions`; with `segments`, boxes enclose both ends of each segment.
-    fn build(positions: Vec<[f64; 3]>, segments: Option<&SegmentSet>, leaf: usize) -> Self {
-        let mut order: Vec<usize> = (0..positions.len()).collect();
-        let nodes = subtree(&positions, segments, &mut order, 0, leaf);
+impl Boxes {
+    fn of(nodes: Vec<Node>) -> Self {
         let leaves = (0..nodes.len())
             .filter(|&id| nodes[id].children.is_none())
             .collect();
-        Tree {
-            nodes,
-            order,
-            positions,
-            leaves,
-        }
+        Boxes { nodes, leaves }
     }
 }
 
-/// Items that a subtree splits into two halves built in parallel: below, one thread builds it.
-const PARALLEL_SUBTREE: usize = 8192;
-
-/// The nodes of the subtree over `order` (items at positions `first..` of the tree order),
-/// numbered in preorder from 0 (children after their parent, the first child's subtree before
-/// the second's), with item ranges in the whole tree's order. Sorts `order` in place.
-fn subtree(
-    positions: &[[f64; 3]],
-    segments: Option<&SegmentSet>,
-    order: &mut [usize],
-    first: usize,
-    leaf: usize,
-) -> Vec<Node> {
-    let n = order.len();
-    // The positions' extent picks the split; a box of segments must also hold their ends,
-    // which a leaf scans and a parent takes from its children.
-    let (plo, phi) = bounds(positions, None, order);
-    let mut root = Node {
-        lo: plo,
-        hi: phi,
-        begin: first,
-        end: first + n,
-        children: None,
-    };
-    if n <= leaf {
-        if segments.is_some() {
-            (root.lo, root.hi) = bounds(positions, segments, order);
-        }
-        return vec![root];
+/// The subtree whose root boxes the subtrees `first` and `second` (in preorder, with item
+/// ranges that follow each other); an empty side leaves the other as it is.
+fn joined(first: Vec<Node>, second: Vec<Node>) -> Vec<Node> {
+    if first.is_empty() {
+        return second;
     }
-    // Split along the longest side, at the median (ties by index).
-    let axis = (0..3)
-        .max_by(|&a, &b| (phi[a] - plo[a]).total_cmp(&(phi[b] - plo[b])))
-        .expect("three axes");
-    let mid = n / 2;
-    order.select_nth_unstable_by(mid, |&i, &j| {
-        positions[i][axis]
-            .total_cmp(&positions[j][axis])
-            .then(i.cmp(&j))
-    });
-    let (left, right) = order.split_at_mut(mid);
-    let build = |part: &mut [usize], at: usize| subtree(positions, segments, part, at, leaf);
-    let (left, right) = if n >= PARALLEL_SUBTREE {
-        rayon::join(|| build(left, first), || build(right, first + mid))
-    } else {
-        (build(left, first), build(right, first + mid))
-    };
-    if segments.is_some() {
-        for d in 0..3 {
-            root.lo[d] = left[0].lo[d].min(right[0].lo[d]);
-            root.hi[d] = left[0].hi[d].max(right[0].hi[d]);
-        }
+    if second.is_empty() {
+        return first;
     }
-    root.children = Some([1, 1 + left.len()]);
-    let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
+    let (a, b) = (&first[0], &second[0]);
+    let root = Node {
+        lo: std::array::from_fn(|d| a.lo[d].min(b.lo[d])),
+        hi: std::array::from_fn(|d| a.hi[d].max(b.hi[d])),
+        begin: a.begin,
+        end: b.end,
+        children: Some([1, 1 + first.len()]),
+    };
+    let mut nodes = Vec::with_capacity(1 + first.len() + second.len());
     nodes.push(root);
-    for part in [left, right] {
+    for part in [first, second] {
         let offset = nodes.len();
         nodes.extend(part.into_iter().map(|mut node| {
             node.children = node.children.map(|c| c.map(|id| id + offset));
@@ -424,31 +342,215 @@ fn subtree(
     nodes
 }
 
-/// Bounding box of the items `order`: of their positions, or of the segments' ends.
-fn bounds(
-    positions: &[[f64; 3]],
-    segments: Option<&SegmentSet>,
-    order: &[usize],
-) -> ([f64; 3], [f64; 3]) {
+/// The tree of the target points: boxes split at the median of their longest side.
+struct TargetTree {
+    boxes: Boxes,
+    /// Index (into the caller's points) of the target at each position of the tree order.
+    order: Vec<usize>,
+    /// The target points (m), in the caller's order.
+    positions: Vec<[f64; 3]>,
+}
+
+impl TargetTree {
+    fn build(positions: Vec<[f64; 3]>) -> Self {
+        let mut order: Vec<usize> = (0..positions.len()).collect();
+        let nodes = target_subtree(&positions, &mut order, 0);
+        TargetTree {
+            boxes: Boxes::of(nodes),
+            order,
+            positions,
+        }
+    }
+}
+
+/// Targets that a subtree splits into two halves built in parallel: below, one thread builds it.
+const PARALLEL_SUBTREE: usize = 8192;
+
+/// The nodes of the target subtree over `order` (targets at positions `first..` of the tree
+/// order), in preorder, with ranges in the whole tree's order. Sorts `order` in place.
+fn target_subtree(positions: &[[f64; 3]], order: &mut [usize], first: usize) -> Vec<Node> {
+    let n = order.len();
+    if n <= TARGET_LEAF {
+        let (lo, hi) = bounds(order.iter().map(|&k| positions[k]));
+        return vec![Node {
+            lo,
+            hi,
+            begin: first,
+            end: first + n,
+            children: None,
+        }];
+    }
+    // Split along the longest side, at the median (ties by index). The coordinates are copied
+    // out first so that the selection compares contiguous keys.
+    let (lo, hi) = bounds(order.iter().map(|&k| positions[k]));
+    let axis = (0..3)
+        .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+        .expect("three axes");
+    let mut keyed: Vec<(f64, usize)> = order.iter().map(|&k| (positions[k][axis], k)).collect();
+    let mid = n / 2;
+    keyed.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    for (o, (_, k)) in order.iter_mut().zip(keyed) {
+        *o = k;
+    }
+    let (left, right) = order.split_at_mut(mid);
+    let build = |part: &mut [usize], at: usize| target_subtree(positions, part, at);
+    let (left, right) = if n >= PARALLEL_SUBTREE {
+        rayon::join(|| build(left, first), || build(right, first + mid))
+    } else {
+        (build(left, first), build(right, first + mid))
+    };
+    joined(left, right)
+}
+
+/// Bounding box (lower and upper corners) of `points`.
+fn bounds(points: impl Iterator<Item = [f64; 3]>) -> ([f64; 3], [f64; 3]) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    let mut take = |p: [f64; 3]| {
+    for p in points {
         for d in 0..3 {
             lo[d] = lo[d].min(p[d]);
             hi[d] = hi[d].max(p[d]);
         }
-    };
-    for &k in order {
-        match segments {
-            Some(s) => {
-                let (a, b) = segment_ends(s, k);
-                take(a);
-                take(b);
-            }
-            None => take(positions[k]),
-        }
     }
     (lo, hi)
+}
+
+/// Most edge slots in a leaf patch: about [`SOURCE_LEAF`] segments (a slot holds up to two).
+const PATCH_SLOTS: usize = SOURCE_LEAF / 2;
+
+/// The tree of the source segments: each grid split into patches of its edge slots (rows x
+/// columns, halved along the longer side), the grids joined above them. The structure of the
+/// sheets gives compact boxes without sorting: building it is one pass over the segments.
+struct SourceTree {
+    boxes: Boxes,
+    /// The segments in tree order: box `s` holds `segments[begin..end]`.
+    segments: SegmentSet,
+    /// Squared length (m^2) of each segment, as the direct kernel takes it.
+    length2: Vec<f64>,
+}
+
+impl SourceTree {
+    fn of_grids(grids: &[VortexGrid]) -> Self {
+        let total = grids.iter().map(VortexGrid::segment_count).sum();
+        let mut segments = SegmentSet::with_capacity(total);
+        let mut forest: Vec<Vec<Node>> = Vec::with_capacity(grids.len());
+        for grid in grids {
+            let patch = Patch {
+                rows: 0..grid.rows(),
+                cols: 0..grid.cols(),
+            };
+            forest.push(patch.subtree(grid, &mut segments));
+        }
+        Self::of_parts(joined_forest(forest), segments)
+    }
+
+    /// The tree of `nodes` over `segments` (tree order).
+    fn of_parts(nodes: Vec<Node>, segments: SegmentSet) -> Self {
+        let length2 = (0..segments.len())
+            .map(|k| {
+                let (a, b) = segment_ends(&segments, k);
+                let r0: [f64; 3] = std::array::from_fn(|d| b[d] - a[d]);
+                r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]
+            })
+            .collect();
+        SourceTree {
+            boxes: Boxes::of(nodes),
+            segments,
+            length2,
+        }
+    }
+}
+
+/// Subtrees joined pairwise into one tree (balanced over their count).
+fn joined_forest(mut forest: Vec<Vec<Node>>) -> Vec<Node> {
+    match forest.len() {
+        0 => Vec::new(),
+        1 => forest.pop().expect("one tree"),
+        n => {
+            let second = forest.split_off(n / 2);
+            joined(joined_forest(forest), joined_forest(second))
+        }
+    }
+}
+
+/// A rectangle of a grid's edge slots.
+#[derive(Clone)]
+struct Patch {
+    rows: std::ops::Range<usize>,
+    cols: std::ops::Range<usize>,
+}
+
+impl Patch {
+    /// The nodes of the subtree of this patch of `grid` (empty if it carries nothing); its
+    /// segments are appended to `segments` in tree order.
+    fn subtree(&self, grid: &VortexGrid, segments: &mut SegmentSet) -> Vec<Node> {
+        let (rows, cols) = (self.rows.len(), self.cols.len());
+        if rows * cols <= PATCH_SLOTS {
+            let begin = segments.len();
+            grid.append_patch_segments(self.rows.clone(), self.cols.clone(), segments);
+            let end = segments.len();
+            if begin == end {
+                return Vec::new();
+            }
+            let ends = (begin..end).flat_map(|k| {
+                let (a, b) = segment_ends(segments, k);
+                [a, b]
+            });
+            let (lo, hi) = bounds(ends);
+            return vec![Node {
+                lo,
+                hi,
+                begin,
+                end,
+                children: None,
+            }];
+        }
+        let (first, second) = self.halves(grid);
+        let first = first.subtree(grid, segments);
+        let second = second.subtree(grid, segments);
+        joined(first, second)
+    }
+
+    /// The two halves of this patch, split across its longer side (measured through its
+    /// middle, from the first slot's node to the node past the last slot).
+    fn halves(&self, grid: &VortexGrid) -> (Patch, Patch) {
+        let (rows, cols) = (self.rows.clone(), self.cols.clone());
+        let last_row = rows.end.min(grid.rows() - 1);
+        let last_col = cols.end.min(grid.cols() - 1);
+        let (mid_row, mid_col) = ((rows.start + rows.end) / 2, (cols.start + cols.end) / 2);
+        let along_rows = norm(sub(
+            grid.node(last_row, mid_col.min(last_col)),
+            grid.node(rows.start, mid_col.min(last_col)),
+        ));
+        let along_cols = norm(sub(
+            grid.node(mid_row.min(last_row), last_col),
+            grid.node(mid_row.min(last_row), cols.start),
+        ));
+        let split_rows = cols.len() < 2 || (rows.len() >= 2 && along_rows >= along_cols);
+        if split_rows {
+            (
+                Patch {
+                    rows: rows.start..mid_row,
+                    cols: cols.clone(),
+                },
+                Patch {
+                    rows: mid_row..rows.end,
+                    cols,
+                },
+            )
+        } else {
+            (
+                Patch {
+                    rows: rows.clone(),
+                    cols: cols.start..mid_col,
+                },
+                Patch {
+                    rows,
+                    cols: mid_col..cols.end,
+                },
+            )
+        }
+    }
 }
 
 /// Marks a multi-index with no neighbour in the table.
@@ -630,33 +732,38 @@ struct Moments {
 }
 
 impl Moments {
-    fn of(sources: &Tree, sorted: &SegmentSet, terms: &MultiIndices) -> Self {
+    fn of(sources: &SourceTree, terms: &MultiIndices) -> Self {
+        let (nodes, leaves) = (&sources.boxes.nodes, &sources.boxes.leaves);
         let count = terms.moment_count;
         let mut moments = Moments {
             count,
-            values: vec![[0.0; 3]; count * sources.nodes.len()],
+            values: vec![[0.0; 3]; count * nodes.len()],
         };
         // Leaves from their segments, in parallel.
-        let leaf_moments: Vec<Vec<[f64; 3]>> = sources
-            .leaves
+        let leaf_moments: Vec<Vec<[f64; 3]>> = leaves
             .par_iter()
             .map(|&leaf| {
-                let node = &sources.nodes[leaf];
-                segment_moments(terms, sorted, node.begin..node.end, node.centre())
+                let node = &nodes[leaf];
+                segment_moments(
+                    terms,
+                    &sources.segments,
+                    node.begin..node.end,
+                    node.centre(),
+                )
             })
             .collect();
-        for (&leaf, m) in sources.leaves.iter().zip(leaf_moments) {
+        for (&leaf, m) in leaves.iter().zip(leaf_moments) {
             moments.values[leaf * count..(leaf + 1) * count].copy_from_slice(&m);
         }
         // Parents from their children (children are numbered after their parent).
         let mut power = vec![0.0; count];
-        for id in (0..sources.nodes.len()).rev() {
-            let Some(children) = sources.nodes[id].children else {
+        for id in (0..nodes.len()).rev() {
+            let Some(children) = nodes[id].children else {
                 continue;
             };
-            let c = sources.nodes[id].centre();
+            let c = nodes[id].centre();
             for child in children {
-                let cc = sources.nodes[child].centre();
+                let cc = nodes[child].centre();
                 terms.monomials(std::array::from_fn(|d| c[d] - cc[d]), &mut power);
                 for n in 0..count {
                     let mut sum = [0.0; 3];
@@ -680,13 +787,10 @@ impl Moments {
     }
 }
 
-/// Everything a target leaf reads: the source tree, its sorted segments, the expansion's terms
-/// and moments.
+/// Everything a target leaf reads: the source tree with its segments, the expansion's terms and
+/// moments.
 struct Field<'a> {
-    sources: &'a Tree,
-    sorted: &'a SegmentSet,
-    /// Squared length of each sorted segment (m^2), zero where it carries nothing.
-    length2: &'a [f64],
+    sources: &'a SourceTree,
     terms: &'a MultiIndices,
     moments: &'a Moments,
     parameters: TreeParameters,
@@ -695,7 +799,7 @@ struct Field<'a> {
 
 /// Per-task scratch, reused from leaf to leaf.
 #[derive(Default)]
-struct LeafScratch<R> {
+struct LeafScratch<R: Real> {
     stack: Vec<usize>,
     far: Vec<usize>,
     near: Vec<usize>,
@@ -705,81 +809,80 @@ struct LeafScratch<R> {
 }
 
 /// Segments in coordinates relative to a target leaf's centre, rounded to `R`, padded to whole
-/// lanes with segments that carry nothing.
-#[derive(Default)]
-struct LocalSegments<R> {
-    ax: Vec<R>,
-    ay: Vec<R>,
-    az: Vec<R>,
-    bx: Vec<R>,
-    by: Vec<R>,
-    bz: Vec<R>,
-    gamma: Vec<R>,
-    length2: Vec<R>,
+/// lanes with segments that carry nothing. The arrays start on cache lines (as the grid's do) and
+/// grow, never shrink, from leaf to leaf.
+struct LocalSegments<R: Real> {
+    /// A x, A y, A z, B x, B y, B z (m, from the leaf centre), Gamma (m^2/s), |B - A|^2 (m^2).
+    arrays: [CacheAligned<R>; 8],
+    /// Segments held, padding included (a whole number of lanes).
+    len: usize,
+}
+
+impl<R: Real> Default for LocalSegments<R> {
+    fn default() -> Self {
+        LocalSegments {
+            arrays: Default::default(),
+            len: 0,
+        }
+    }
 }
 
 impl<R: Real> LocalSegments<R> {
-    /// The segments of source nodes `nodes` relative to `origin`, padded to `lanes`.
-    /// `length2` holds the squared length of each sorted segment (zero where it carries nothing).
-    fn gather(
-        &mut self,
-        sources: &Tree,
-        sorted: &SegmentSet,
-        length2: &[f64],
-        nodes: &[usize],
-        origin: [f64; 3],
-        lanes: usize,
-    ) {
-        let relative = |to: &mut Vec<R>, from: &[f64], o: f64| {
-            to.extend(from.iter().map(|&x| R::of(x - o)));
-        };
-        self.clear();
-        for &s in nodes {
-            let r = sources.nodes[s].begin..sources.nodes[s].end;
-            relative(&mut self.ax, &sorted.ax[r.clone()], origin[0]);
-            relative(&mut self.ay, &sorted.ay[r.clone()], origin[1]);
-            relative(&mut self.az, &sorted.az[r.clone()], origin[2]);
-            relative(&mut self.bx, &sorted.bx[r.clone()], origin[0]);
-            relative(&mut self.by, &sorted.by[r.clone()], origin[1]);
-            relative(&mut self.bz, &sorted.bz[r.clone()], origin[2]);
-            relative(&mut self.gamma, &sorted.gamma[r.clone()], 0.0);
-            relative(&mut self.length2, &length2[r], 0.0);
+    /// The segments of source boxes `nodes` relative to `origin`, padded to `lanes`.
+    fn gather(&mut self, sources: &SourceTree, nodes: &[usize], origin: [f64; 3], lanes: usize) {
+        let boxes = &sources.boxes.nodes;
+        let count: usize = nodes.iter().map(|&s| boxes[s].len()).sum();
+        let padded = count.div_ceil(lanes) * lanes;
+        if self.arrays[0].len() < padded {
+            let capacity = padded.next_power_of_two();
+            self.arrays = std::array::from_fn(|_| CacheAligned::zeros(capacity));
+        }
+        let s = &sources.segments;
+        let [ax, ay, az, bx, by, bz, gamma, length2] = &mut self.arrays;
+        let mut at = 0;
+        for &n in nodes {
+            for k in boxes[n].begin..boxes[n].end {
+                ax[at] = R::of(s.ax[k] - origin[0]);
+                ay[at] = R::of(s.ay[k] - origin[1]);
+                az[at] = R::of(s.az[k] - origin[2]);
+                bx[at] = R::of(s.bx[k] - origin[0]);
+                by[at] = R::of(s.by[k] - origin[1]);
+                bz[at] = R::of(s.bz[k] - origin[2]);
+                gamma[at] = R::of(s.gamma[k]);
+                length2[at] = R::of(sources.length2[k]);
+                at += 1;
+            }
         }
         // Padding: collapsed segments at the origin, masked by their zero length.
-        let padded = self.gamma.len().div_ceil(lanes) * lanes;
-        for w in self.arrays() {
-            w.resize(padded, R::ZERO);
+        for w in self.arrays.iter_mut() {
+            w[count..padded].fill(R::ZERO);
         }
-    }
-
-    fn arrays(&mut self) -> [&mut Vec<R>; 8] {
-        [
-            &mut self.ax,
-            &mut self.ay,
-            &mut self.az,
-            &mut self.bx,
-            &mut self.by,
-            &mut self.bz,
-            &mut self.gamma,
-            &mut self.length2,
-        ]
-    }
-
-    fn clear(&mut self) {
-        for w in self.arrays() {
-            w.clear();
-        }
+        self.len = padded;
     }
 
     /// Velocity (without 1 / (4 pi)) at `p` (relative to the same origin) from all segments.
     #[inline(always)]
     fn velocity_at<const L: usize>(&self, p: [R; 3], rc2: R) -> [f64; 3] {
         let mut acc = [[R::ZERO; L]; 3];
-        let lane = |w: &[R], k: usize| -> [R; L] { w[k..k + L].try_into().expect("whole lanes") };
-        for k in (0..self.gamma.len()).step_by(L) {
-            let (ax, ay, az) = (lane(&self.ax, k), lane(&self.ay, k), lane(&self.az, k));
-            let (bx, by, bz) = (lane(&self.bx, k), lane(&self.by, k), lane(&self.bz, k));
-            let (gamma, length2) = (lane(&self.gamma, k), lane(&self.length2, k));
+        assert!(
+            self.len.is_multiple_of(L) && self.arrays.iter().all(|w| w.len() >= self.len),
+            "whole lanes within the arrays"
+        );
+        let [ax, ay, az, bx, by, bz, gamma, length2] = &self.arrays;
+        for k in (0..self.len).step_by(L) {
+            // SAFETY: k + L <= len <= every array's length (asserted).
+            let (ax, ay, az, bx, by, bz, gamma, length2): LaneSegments<R, L> = unsafe {
+                (
+                    lane(ax, k),
+                    lane(ay, k),
+                    lane(az, k),
+                    lane(bx, k),
+                    lane(by, k),
+                    lane(bz, k),
+                    lane(gamma, k),
+                    lane(length2, k),
+                )
+            };
             for l in 0..L {
                 let r1 = [p[0] - ax[l], p[1] - ay[l], p[2] - az[l]];
                 let r2 = [p[0] - bx[l], p[1] - by[l], p[2] - bz[l]];
@@ -799,18 +902,30 @@ impl<R: Real> LocalSegments<R> {
     }
 }
 
+/// One lane of local segments: A, B, Gamma and |B - A|^2.
+type LaneSegments<R, const L: usize> = (
+    [R; L],
+    [R; L],
+    [R; L],
+    [R; L],
+    [R; L],
+    [R; L],
+    [R; L],
+    [R; L],
+);
+
 impl Field<'_> {
     /// The velocity at the targets of `leaf` (tree order) into `out`: the direct sum of the near
     /// source leaves, then the expansions of the far boxes.
     #[inline(always)]
     fn at_leaf<R: Real, const L: usize>(
         &self,
-        targets: &Tree,
+        targets: &TargetTree,
         leaf: usize,
         scratch: &mut LeafScratch<R>,
         out: &mut [[f64; 3]],
     ) {
-        let node = &targets.nodes[leaf];
+        let node = &targets.boxes.nodes[leaf];
         let (centre, radius) = (node.centre(), node.radius());
         let LeafScratch {
             stack,
@@ -821,7 +936,7 @@ impl Field<'_> {
         } = scratch;
         self.interactions(centre, radius, stack, far, near);
 
-        segments.gather(self.sources, self.sorted, self.length2, near, centre, L);
+        segments.gather(self.sources, near, centre, L);
         let rc2 = R::of(self.core_radius_m * self.core_radius_m);
         let members = &targets.order[node.begin..node.end];
         for (o, &k) in out.iter_mut().zip(members) {
@@ -836,7 +951,7 @@ impl Field<'_> {
                 std::array::from_fn(|l| targets.positions[chunk[l.min(chunk.len() - 1)]]);
             let mut total = [[0.0f64; L]; 3];
             for &s in far.iter() {
-                let c = self.sources.nodes[s].centre();
+                let c = self.sources.boxes.nodes[s].centre();
                 let r = std::array::from_fn(|d| std::array::from_fn(|l| R::of(x[l][d] - c[d])));
                 let v = expansion_at::<R, L>(self.terms, r, self.moments.of_node(s), coefficients);
                 for d in 0..3 {
@@ -869,7 +984,7 @@ impl Field<'_> {
         stack.push(0);
         let clearance = self.parameters.core_clearance * self.core_radius_m;
         while let Some(s) = stack.pop() {
-            let source = &self.sources.nodes[s];
+            let source = &self.sources.boxes.nodes[s];
             let distance = norm(sub(centre, source.centre()));
             let reach = radius + source.radius();
             if reach <= self.parameters.theta * distance && distance - reach >= clearance {
@@ -966,7 +1081,76 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::benchmark::wake_sum::rolled_up_wake;
     use crate::vlm::kernel::{add_induced_velocity, SINGLE_PRECISION_TOLERANCE};
+
+    /// A source tree of one box holding `segments`.
+    fn one_box(segments: SegmentSet) -> SourceTree {
+        let ends = (0..segments.len()).flat_map(|k| {
+            let (a, b) = segment_ends(&segments, k);
+            [a, b]
+        });
+        let (lo, hi) = bounds(ends);
+        let leaf = Node {
+            lo,
+            hi,
+            begin: 0,
+            end: segments.len(),
+            children: None,
+        };
+        SourceTree::of_parts(vec![leaf], segments)
+    }
+
+    #[test]
+    fn patches_hold_every_carrying_edge_once_inside_nested_boxes() {
+        let (wake, _) = rolled_up_wake(9, 12);
+        let image = wake.mirror_image();
+        let grids = [wake, image];
+        let tree = SourceTree::of_grids(&grids);
+        // The same segments as the grids' own list, in another order.
+        let key = |s: &SegmentSet, k: usize| {
+            let (a, b) = segment_ends(s, k);
+            [a, b]
+                .concat()
+                .into_iter()
+                .chain([s.gamma[k]])
+                .map(f64::to_bits)
+                .collect::<Vec<_>>()
+        };
+        let mut expected = SegmentSet::default();
+        for grid in &grids {
+            grid.append_segments(&mut expected);
+        }
+        let sorted_keys = |s: &SegmentSet| {
+            let mut keys: Vec<_> = (0..s.len()).map(|k| key(s, k)).collect();
+            keys.sort();
+            keys
+        };
+        assert_eq!(sorted_keys(&tree.segments), sorted_keys(&expected));
+        // Leaves tile the segments in order, with at most SOURCE_LEAF each; every box holds its
+        // segments and its children's ranges.
+        let nodes = &tree.boxes.nodes;
+        let mut next = 0;
+        for &leaf in &tree.boxes.leaves {
+            assert_eq!(nodes[leaf].begin, next);
+            assert!(nodes[leaf].len() <= SOURCE_LEAF && nodes[leaf].len() > 0);
+            next = nodes[leaf].end;
+        }
+        assert_eq!(next, tree.segments.len());
+        for node in nodes {
+            for k in node.begin..node.end {
+                let (a, b) = segment_ends(&tree.segments, k);
+                for d in 0..3 {
+                    assert!(node.lo[d] <= a[d].min(b[d]) && a[d].max(b[d]) <= node.hi[d]);
+                }
+            }
+            if let Some([first, second]) = node.children {
+                assert_eq!(nodes[first].begin, node.begin);
+                assert_eq!(nodes[first].end, nodes[second].begin);
+                assert_eq!(nodes[second].end, node.end);
+            }
+        }
+    }
 
     /// `n` segments of varied length, direction and circulation inside the unit cube.
     fn cluster(n: usize) -> SegmentSet {
@@ -992,16 +1176,9 @@ mod tests {
     fn the_expansion_converges_geometrically_with_its_order() {
         // Targets 4 box radii away in eight directions, against the singular direct sum.
         let segments = cluster(30);
-        let tree = Tree::build(
-            (0..segments.len())
-                .map(|k| segment_ends(&segments, k).0)
-                .collect(),
-            Some(&segments),
-            SOURCE_LEAF,
-        );
-        let sorted = permuted(&segments, &tree.order);
-        let centre = tree.nodes[0].centre();
-        let radius = tree.nodes[0].radius();
+        let tree = one_box(segments.clone());
+        let centre = tree.boxes.nodes[0].centre();
+        let radius = tree.boxes.nodes[0].radius();
         let targets: Vec<[f64; 3]> = (0..LANES)
             .map(|l| {
                 let angle = 0.8 * l as f64;
@@ -1016,7 +1193,7 @@ mod tests {
         let mut errors = Vec::new();
         for order in 1..=7 {
             let terms = MultiIndices::new(order);
-            let moments = Moments::of(&tree, &sorted, &terms);
+            let moments = Moments::of(&tree, &terms);
             let r = std::array::from_fn(|d| std::array::from_fn(|l| targets[l][d] - centre[d]));
             let v = expansion_at::<f64, LANES>(&terms, r, moments.of_node(0), &mut Vec::new());
             let error = (0..LANES)
@@ -1034,16 +1211,13 @@ mod tests {
 
     #[test]
     fn shifted_moments_equal_the_moments_about_the_parent() {
-        let segments = cluster(3 * SOURCE_LEAF);
-        let midpoints = (0..segments.len())
-            .map(|k| segment_ends(&segments, k).0)
-            .collect();
-        let tree = Tree::build(midpoints, Some(&segments), SOURCE_LEAF);
-        assert!(tree.nodes[0].children.is_some(), "the root is split");
-        let sorted = permuted(&segments, &tree.order);
+        let (grid, _) = rolled_up_wake(6, 8);
+        let tree = SourceTree::of_grids(&[grid]);
+        assert!(tree.boxes.nodes[0].children.is_some(), "the root is split");
         let terms = MultiIndices::new(5);
-        let shifted = Moments::of(&tree, &sorted, &terms);
-        let direct = segment_moments(&terms, &sorted, 0..sorted.len(), tree.nodes[0].centre());
+        let shifted = Moments::of(&tree, &terms);
+        let all = 0..tree.segments.len();
+        let direct = segment_moments(&terms, &tree.segments, all, tree.boxes.nodes[0].centre());
         let scale = direct.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
         for (s, d) in shifted
             .of_node(0)
@@ -1057,7 +1231,8 @@ mod tests {
 
     #[test]
     fn single_and_double_precision_trees_agree_within_the_single_tolerance() {
-        let segments = cluster(400);
+        let (grid, _) = rolled_up_wake(12, 16);
+        let grids = [grid];
         let points: Vec<[f64; 3]> = (0..300)
             .map(|k| {
                 let t = k as f64;
@@ -1071,7 +1246,7 @@ mod tests {
         let parameters = TreeParameters::for_tolerance(1e-4).expect("served");
         let run = |precision| {
             let mut v = vec![[0.0; 3]; points.len()];
-            add_tree_induced_velocity(precision, &segments, &points, 1e-3, parameters, &mut v);
+            add_tree_induced_velocity(precision, &grids, &points, 1e-3, parameters, &mut v);
             v
         };
         let (single, double) = (run(Precision::Single), run(Precision::Double));
