@@ -208,6 +208,36 @@ fn linear_and_time_marching_searches_agree_on_the_same_lattice() {
 }
 
 #[test]
+fn the_fitted_growth_rate_and_frequency_are_smooth_in_the_speed() {
+    // Three runs of the time-marching search's lattice next to its boundary (20.797 m/s); the
+    // middle speed is one the search evaluates. Before the fit read first differences, the
+    // middle run's slow settling drift shifted its fitted growth rate by 5e-3 1/s and its
+    // frequency by 0.067 rad/s off the line through its neighbours, and a reordered sum moved
+    // the search's boundary by 0.7 % in frequency.
+    let c = lattice("typical_section.json", 4, 6, 40);
+    let structure = c.resolve_structure().expect("structure");
+    let at = |speed: f64| {
+        let history = c.history_at(&structure, speed).expect("run");
+        c.stability_of(&history, speed).expect("fit")
+    };
+    let (low, middle, high) = (20.71604938271605, 20.765432098765434, 20.78189300411523);
+    let (a, m, b) = (at(low), at(middle), at(high));
+    let w = (middle - low) / (high - low);
+    let line = |x: f64, y: f64| x + w * (y - x);
+    let growth = line(a.growth_rate_per_s, b.growth_rate_per_s);
+    let frequency = line(a.frequency_rad_s, b.frequency_rad_s);
+    println!("{a:?} {m:?} {b:?}: line {growth} {frequency}");
+    assert!(
+        (m.growth_rate_per_s - growth).abs() < 5e-4,
+        "{m:?} against {growth}"
+    );
+    assert!(
+        (m.frequency_rad_s - frequency).abs() < 5e-3,
+        "{m:?} against {frequency}"
+    );
+}
+
+#[test]
 fn typical_section_converges_to_theodorsen() {
     // Wake of 40 chords: the truncated wake's own error is then under 0.1 % (20 chords: 0.2 %).
     let (index, ratio) = (2.184, 0.649);

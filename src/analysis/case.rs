@@ -598,7 +598,11 @@ pub fn stability_of_history(
     let skip = (history.time_s.len() as f64 * skip_fraction) as usize;
     let end = linear_range_end(history, skip);
     let channels: Vec<&[f64]> = history.q.iter().map(|c| &c[skip..end]).collect();
-    let modes = fit_damped_sinusoids(&channels, history.time_step_s(), &PencilOptions::default())?;
+    let options = PencilOptions {
+        poles_from_differences: true,
+        ..PencilOptions::default()
+    };
+    let modes = fit_damped_sinusoids(&channels, history.time_step_s(), &options)?;
     let mode = least_damped_oscillation(&modes, 0.02)
         .ok_or_else(|| FitError::Malformed("no oscillating mode in the history".into()))?;
     Ok(Stability {

@@ -4,7 +4,10 @@
 //! `y(t) = sum_m a_m exp(sigma_m t) cos(omega_m t + phi_m)` with the matrix pencil method
 //! (Hua & Sarkar, 1990): the poles `z_m = exp((sigma_m + i omega_m) dt)` are the eigenvalues of
 //! the shifted pencil of the signal's Hankel matrix, reduced to its dominant singular subspace so
-//! that noise does not create poles. Several channels (plunge and pitch, or the modal amplitudes
+//! that noise does not create poles. Optionally the poles are found from the signal's first
+//! differences, which have the same poles without the constant
+//! ([`PencilOptions::poles_from_differences`]); the amplitudes are fitted to the signal itself.
+//! Several channels (plunge and pitch, or the modal amplitudes
 //! of an elastic wing) share one set of poles: their Hankel matrices are stacked, each channel
 //! scaled to unit RMS so that none dominates by its units.
 //!
@@ -54,6 +57,17 @@ pub struct PencilOptions {
     /// The signal is decimated to at most this many samples before fitting (the fit's cost
     /// grows with the cube of it); keep at least ~8 samples per period of the fastest mode.
     pub max_samples: usize,
+    /// Find the poles from the first differences y[k + 1] - y[k] instead of the centred signal:
+    /// the same poles, each mode scaled by |z - 1|, without the constant. For stability fits of
+    /// runs that settle towards a static equilibrium: in the centred signal a slow settling
+    /// drift needs a real pole next to the constant's pole at z = 1, a nearly defective pair
+    /// whose placement, and through it the growth rate of the oscillating modes, jumps with
+    /// round-off-sized changes of the run (it moved a time-marching flutter search by 0.7 % in
+    /// frequency when a sum was reordered). Differencing removes the constant exactly and
+    /// shrinks the drift by sigma dt, below the noise threshold. It also weighs the modes by
+    /// about omega dt, which favours the faster of two modes in one channel, so the strongest-
+    /// mode fits of single channels keep the centred signal.
+    pub poles_from_differences: bool,
 }
 
 impl Default for PencilOptions {
@@ -62,6 +76,7 @@ impl Default for PencilOptions {
             max_poles: 12,
             singular_value_tolerance: 1e-3,
             max_samples: 400,
+            poles_from_differences: false,
         }
     }
 }
@@ -112,12 +127,24 @@ pub fn fit_damped_sinusoids(
         dt_s: dt,
     } = prepare_channels(channels, dt_s, options.max_samples)?;
     let n = samples[0].len();
-    let needed = 2 * options.max_poles.max(1) + 2;
+    let needed = 2 * options.max_poles.max(1) + 2 + usize::from(options.poles_from_differences);
     if n < needed {
         return Err(FitError::TooShort { samples: n, needed });
     }
-    let poles = pencil_poles(&samples, options);
-    let modes = modal_amplitudes(&samples, &scales, &poles, dt);
+    let poles = if options.poles_from_differences {
+        let differences: Vec<Vec<f64>> = samples.iter().map(|c| first_differences(c)).collect();
+        pencil_poles(&differences, options)
+    } else {
+        pencil_poles(&samples, options)
+    };
+    // The differences do not see the constant: it is fitted with the modes, not listed.
+    let modes = modal_amplitudes(
+        &samples,
+        &scales,
+        &poles,
+        options.poles_from_differences,
+        dt,
+    );
     Ok(modes)
 }
 
@@ -202,6 +229,12 @@ fn prepare_channels(
     })
 }
 
+/// y[k + 1] - y[k]: a sum of a_m z_m^k becomes the sum of a_m (z_m - 1) z_m^k, the same poles
+/// without the constant (see [`PencilOptions::poles_from_differences`]).
+fn first_differences(y: &[f64]) -> Vec<f64> {
+    y.windows(2).map(|w| w[1] - w[0]).collect()
+}
+
 /// The signal poles z_m (discrete time) by the matrix pencil on the stacked Hankel matrices.
 fn pencil_poles(samples: &[Vec<f64>], options: &PencilOptions) -> Vec<Complex<f64>> {
     let n = samples[0].len();
@@ -233,15 +266,19 @@ fn pencil_poles(samples: &[Vec<f64>], options: &PencilOptions) -> Vec<Complex<f6
     reduced.complex_eigenvalues().iter().copied().collect()
 }
 
-/// Least-squares amplitudes of the poles in each channel; conjugate pairs merged into one mode.
+/// Least-squares amplitudes of the poles (and, `with_constant`, of a constant that is not
+/// listed) in each channel; conjugate pairs merged into one mode.
 fn modal_amplitudes(
     samples: &[Vec<f64>],
     scales: &[f64],
     poles: &[Complex<f64>],
+    with_constant: bool,
     dt: f64,
 ) -> Vec<DampedSinusoid> {
     let n = samples[0].len();
-    let vandermonde = DMatrix::from_fn(n, poles.len(), |k, m| poles[m].powu(k as u32));
+    let columns = poles.len() + usize::from(with_constant);
+    let pole = |m: usize| poles.get(m).copied().unwrap_or(Complex::new(1.0, 0.0));
+    let vandermonde = DMatrix::from_fn(n, columns, |k, m| pole(m).powu(k as u32));
     let svd = vandermonde.clone().svd(true, true);
     let mut coefficients = Vec::with_capacity(samples.len());
     for channel in samples {
