@@ -383,6 +383,33 @@ mod tests {
     use super::*;
 
     #[test]
+    fn poles_from_differences_recover_the_modes_and_list_no_constant() {
+        let dt = 0.01;
+        let signal: Vec<f64> = (0..300)
+            .map(|i| {
+                let t = i as f64 * dt;
+                0.7 + 0.2 * (-0.4 * t).exp() * (11.0 * t + 0.5).cos()
+                    + 0.05 * (0.3 * t).exp() * (23.0 * t).cos()
+                    + 0.1 * (-2.0 * t).exp()
+            })
+            .collect();
+        let options = PencilOptions {
+            poles_from_differences: true,
+            ..PencilOptions::default()
+        };
+        let modes = fit_damped_sinusoids(&[&signal], dt, &options).unwrap();
+        assert_eq!(modes.len(), 3, "{modes:?}");
+        for (sigma, omega, amplitude) in [(-0.4, 11.0, 0.2), (0.3, 23.0, 0.05), (-2.0, 0.0, 0.1)] {
+            let m = modes
+                .iter()
+                .find(|m| (m.frequency_rad_s - omega).abs() < 1e-6)
+                .unwrap_or_else(|| panic!("no mode at {omega} rad/s: {modes:?}"));
+            assert!((m.growth_rate_per_s - sigma).abs() < 1e-6, "{m:?}");
+            assert!((m.amplitudes[0] / amplitude - 1.0).abs() < 1e-6, "{m:?}");
+        }
+    }
+
+    #[test]
     fn rejects_bad_input_naming_it() {
         let e = fit_damped_sinusoids(&[&[1.0, f64::NAN, 2.0]], 0.1, &PencilOptions::default())
             .unwrap_err();
