@@ -92,7 +92,8 @@ pub const NEAR_WAKE_RINGS: usize = 4;
 /// The flow velocity relative to the wing (m/s, inertial) at the midpoint of every bound leg, in
 /// the order the loads book them: free stream, minus the wing's motion, plus what `near` and
 /// `far` induce. `near` (the bound rings and the [`NEAR_WAKE_RINGS`] newest wake rows) is summed
-/// in double precision; `far` (the older wake) in [`UvlmConfig::summation_precision`]. The loads
+/// in double precision; `far` (the older wake and the mirror images, which no leg's midpoint
+/// lies on) in [`UvlmConfig::summation_precision`]. The loads
 /// are linear in this velocity for given circulations, which the linearized lattice uses.
 pub fn leg_relative_velocity(
     config: &UvlmConfig,

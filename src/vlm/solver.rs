@@ -584,13 +584,12 @@ impl UnsteadySolver {
     }
 
     fn update_loads(&mut self, gamma_rate: &[f64]) {
-        let (near, far) = split_lattice_grids(
+        let (near, far) = loads_lattice_grids(
             &self.config,
             &self.body,
             &self.placed,
             &self.gamma,
             &self.wakes,
-            NEAR_WAKE_RINGS,
         );
         let view = self.placed.view();
         let leg_velocity = leg_relative_velocity(&self.config, &self.body, &view, &near, &far);
@@ -816,15 +815,37 @@ pub(super) fn lattice_grids(
     gamma: &[f64],
     wakes: &[WakeSheet],
 ) -> Vec<VortexGrid> {
-    split_lattice_grids(config, body, placed, gamma, wakes, usize::MAX).0
+    let (all, _) = split_lattice_grids(body, placed, gamma, wakes, usize::MAX);
+    with_mirror_images(config, all)
 }
 
-/// The same lattice split as the loads sum it ([`leg_relative_velocity`]): the bound rings with
-/// each wake's `near_rings` newest ring rows, and the older wake rows; mirror images included in
-/// both. With more `near_rings` than any wake has, the second part is empty and the first is
-/// [`lattice_grids`].
-fn split_lattice_grids(
+/// The lattice as the loads sum it ([`leg_relative_velocity`]): near, the bound rings with each
+/// wake's [`NEAR_WAKE_RINGS`] newest ring rows; far, the older wake rows and every mirror image.
+/// The images lie across the symmetry plane, and the only image edges that reach the legs (at
+/// the root) carry no circulation, so no leg's midpoint lies on an image segment: they need no
+/// double precision.
+fn loads_lattice_grids(
     config: &UvlmConfig,
+    body: &BodyLattice,
+    placed: &Placed,
+    gamma: &[f64],
+    wakes: &[WakeSheet],
+) -> (Vec<VortexGrid>, Vec<VortexGrid>) {
+    let (near, mut far) = split_lattice_grids(body, placed, gamma, wakes, NEAR_WAKE_RINGS);
+    if config.symmetry {
+        let images: Vec<VortexGrid> = near
+            .iter()
+            .chain(&far)
+            .map(VortexGrid::mirror_image)
+            .collect();
+        far.extend(images);
+    }
+    (near, far)
+}
+
+/// The bound rings with each wake's `near_rings` newest ring rows, and the older wake rows,
+/// without mirror images. With more `near_rings` than any wake has, the second part is empty.
+fn split_lattice_grids(
     body: &BodyLattice,
     placed: &Placed,
     gamma: &[f64],
@@ -839,10 +860,7 @@ fn split_lattice_grids(
         near.push(newest);
         far.extend(older);
     }
-    (
-        with_mirror_images(config, near),
-        with_mirror_images(config, far),
-    )
+    (near, far)
 }
 
 /// The bound rings of one surface as a grid, on the vortex nodes of `placed` with the ring
