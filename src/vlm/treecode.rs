@@ -5,9 +5,12 @@
 //! wake nodes (the free-wake convection), at the control points (the wake's normal wash) and at
 //! the bound legs' midpoints (the loads); small problems stay on the direct kernel.
 //!
-//! Sources (the vortex segments, mirror images included) go into a binary tree of boxes split at
-//! the median of the longest side; so do the targets, in leaves of a few dozen points. For every
-//! source box the moments of its vorticity about the box centre c are formed once,
+//! Sources (the vortex segments, mirror images included) keep the structure of their sheets:
+//! each [`VortexGrid`]'s edge slots are halved along the longer side into patches of a few dozen
+//! segments, and the grids' subtrees are joined above them, in one pass without sorting. Targets
+//! go into a binary tree of boxes split at the median of the longest side, in leaves of a few
+//! dozen points. For every source box the moments of its vorticity about the box centre c are
+//! formed once,
 //!
 //! ```text
 //! M_n = sum over segments of Gamma (B - A) * integral over the segment of (c - y)^n dt,
