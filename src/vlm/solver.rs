@@ -832,14 +832,9 @@ fn loads_lattice_grids(
     wakes: &[WakeSheet],
 ) -> (Vec<VortexGrid>, Vec<VortexGrid>) {
     let (near, mut far) = split_lattice_grids(body, placed, gamma, wakes, NEAR_WAKE_RINGS);
-    if config.symmetry {
-        let images: Vec<VortexGrid> = near
-            .iter()
-            .chain(&far)
-            .map(VortexGrid::mirror_image)
-            .collect();
-        far.extend(images);
-    }
+    let mut images = mirror_images(config, &near);
+    images.extend(mirror_images(config, &far));
+    far.extend(images);
     (near, far)
 }
 
@@ -886,11 +881,18 @@ pub(super) fn with_mirror_images(
     config: &UvlmConfig,
     mut grids: Vec<VortexGrid>,
 ) -> Vec<VortexGrid> {
-    if config.symmetry {
-        let images: Vec<VortexGrid> = grids.iter().map(VortexGrid::mirror_image).collect();
-        grids.extend(images);
-    }
+    let images = mirror_images(config, &grids);
+    grids.extend(images);
     grids
+}
+
+/// The mirror images of `grids` when the configuration is symmetric, else none.
+fn mirror_images(config: &UvlmConfig, grids: &[VortexGrid]) -> Vec<VortexGrid> {
+    if config.symmetry {
+        grids.iter().map(VortexGrid::mirror_image).collect()
+    } else {
+        Vec::new()
+    }
 }
 
 /// Normal velocity at `point` (along `normal`) induced by the closed ring `corners` of unit
