@@ -810,7 +810,7 @@ pub const SINGLE_PRECISION_TOLERANCE: f64 = 1e-5;
 pub(super) const SINGLE_LANES: usize = 16;
 
 /// Vectors r = P - node (m) and their lengths |r| for one block of grid nodes: per-task scratch.
-struct NodeVectors<R: Real> {
+pub(super) struct NodeVectors<R: Real> {
     x: CacheAligned<R>,
     y: CacheAligned<R>,
     z: CacheAligned<R>,
@@ -819,7 +819,7 @@ struct NodeVectors<R: Real> {
 
 impl<R: Real> NodeVectors<R> {
     /// Scratch large enough for a block of any of `grids`.
-    fn for_grids(grids: &[VortexGrid]) -> Self {
+    pub(super) fn for_grids(grids: &[VortexGrid]) -> Self {
         let lead = grids.iter().map(|g| node_lead(g.cols)).max().unwrap_or(0);
         let n = BLOCK_EDGES + lead;
         NodeVectors {
@@ -914,18 +914,20 @@ pub(super) fn edge_kernel<R: Real>(
 
 /// Add to `acc` one lane of edges, from node-vector entries `at..at + L` to the entries
 /// `offset` further on, with circulations and squared lengths `gamma[k..]`, `length2[k..]`.
+/// With `MASKED`, only the slots of the lane inside `run` count (a run's partial end lanes).
 ///
 /// # Safety
 /// `at + offset + L` must not exceed the scratch, nor `k + L` `gamma` and `length2`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-unsafe fn accumulate_lane<R: Real, const L: usize>(
+unsafe fn accumulate_lane<R: Real, const L: usize, const MASKED: bool>(
     v: &NodeVectors<R>,
     at: usize,
     offset: usize,
     gamma: &[R],
     length2: &[R],
     k: usize,
+    run: &std::ops::Range<usize>,
     rc2: R,
     acc: &mut [[R; L]; 3],
 ) {
@@ -960,18 +962,69 @@ unsafe fn accumulate_lane<R: Real, const L: usize>(
             g[l],
             rc2,
         );
+        let f = if !MASKED || run.contains(&(k + l)) {
+            f
+        } else {
+            R::ZERO
+        };
         for d in 0..3 {
             acc[d][l] = c[d].mul_add(f, acc[d][l]);
         }
     }
 }
 
-/// Velocity at one point from all edges of `grids`, in `R` with `L` lanes (the loop the compiler
-/// vectorizes). Nodes are visited in blocks of [`BLOCK_EDGES`] slots: each node's vector is
-/// computed [`node_lead`] slots ahead of the edges that use it, in the same pass.
+/// Add to `acc` the two edges of the lane of slots `k..k + L` of `grid`, whose node vectors are
+/// at scratch entries `at..` ([`accumulate_lane`]).
+///
+/// # Safety
+/// As [`accumulate_lane`] with offsets 1 and `grid.cols`.
 #[inline(always)]
-fn grid_velocity_at_portable<R: Real, const L: usize>(
+unsafe fn accumulate_slots<R: Real, const L: usize, const MASKED: bool>(
+    v: &NodeVectors<R>,
+    grid: &VortexGrid,
+    at: usize,
+    k: usize,
+    run: &std::ops::Range<usize>,
+    rc2: R,
+    acc: &mut [[R; L]; 3],
+) {
+    let [along_gamma, along_length2, across_gamma, across_length2] = R::edges(grid);
+    // SAFETY: by the caller's contract.
+    unsafe {
+        accumulate_lane::<R, L, MASKED>(v, at, 1, along_gamma, along_length2, k, run, rc2, acc);
+        let (g, s) = (across_gamma, across_length2);
+        accumulate_lane::<R, L, MASKED>(v, at, grid.cols, g, s, k, run, rc2, acc);
+    }
+}
+
+/// Consecutive edge slots `slots` of the grid numbered `grid` (in the slice of grids summed):
+/// a part of a sheet summed directly (a whole grid, or a near field of the treecode). A run need
+/// not start or end on a whole lane.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(super) struct SlotRun {
+    pub(super) grid: usize,
+    pub(super) slots: std::ops::Range<usize>,
+}
+
+/// One run per grid, over all its edge slots.
+fn whole_grids(grids: &[VortexGrid]) -> Vec<SlotRun> {
+    (grids.iter().enumerate())
+        .map(|(grid, g)| SlotRun {
+            grid,
+            slots: 0..g.slots,
+        })
+        .collect()
+}
+
+/// Velocity at one point from the edges of `runs` of `grids`, in `R` with `L` lanes (the loop
+/// the compiler vectorizes). Nodes are visited in blocks of [`BLOCK_EDGES`] slots from the
+/// run's first whole lane: each node's vector is computed [`node_lead`] slots ahead of the edges
+/// that use it, in the same pass; the slots of a partial first or last lane outside the run are
+/// masked.
+#[inline(always)]
+pub(super) fn grid_velocity_at_portable<R: Real, const L: usize>(
     grids: &[VortexGrid],
+    runs: &[SlotRun],
     p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
@@ -979,11 +1032,13 @@ fn grid_velocity_at_portable<R: Real, const L: usize>(
     let (rc2, target) = (R::of(rc2), R::target(p));
     let mut acc = [[R::ZERO; L]; 3];
     let mut total = [[0.0f64; L]; 3];
-    for grid in grids {
+    for run in runs {
+        let grid = &grids[run.grid];
         let lead = node_lead(grid.cols);
-        let mut first = 0;
-        while first < grid.slots {
-            let n = (grid.slots - first).min(BLOCK_EDGES);
+        let slots = &run.slots;
+        let (mut first, end) = (slots.start / L * L, slots.end.div_ceil(L) * L);
+        while first < end {
+            let n = (end - first).min(BLOCK_EDGES);
             // The bounds of every access of this block, checked once: nodes up to
             // first + lead + n, scratch up to lead + n (an edge reaches at most cols <= lead
             // entries ahead), edge slots up to first + n; n and lead are whole lanes.
@@ -1001,14 +1056,16 @@ fn grid_velocity_at_portable<R: Real, const L: usize>(
             }
             for at in (0..n).step_by(L) {
                 let k = first + at;
+                let partial = k < slots.start || k + L > slots.end;
                 // SAFETY: k + lead + L <= first + lead + n, lead + at + L <= lead + n,
                 // at + cols + L <= n + lead and k + L <= first + n (asserted).
                 unsafe {
                     v.fill_lanes::<L>(grid, k + lead, lead + at, target);
-                    let [along_gamma, along_length2, across_gamma, across_length2] = R::edges(grid);
-                    accumulate_lane(v, at, 1, along_gamma, along_length2, k, rc2, &mut acc);
-                    let (g, s) = (across_gamma, across_length2);
-                    accumulate_lane(v, at, grid.cols, g, s, k, rc2, &mut acc);
+                    if partial {
+                        accumulate_slots::<R, L, true>(v, grid, at, k, slots, rc2, &mut acc);
+                    } else {
+                        accumulate_slots::<R, L, false>(v, grid, at, k, slots, rc2, &mut acc);
+                    }
                 }
             }
             if R::FLUSH_EACH_BLOCK {
@@ -1042,11 +1099,12 @@ fn carry_lanes<R: Real, const L: usize>(acc: &mut [[R; L]; 3], total: &mut [[f64
 #[target_feature(enable = "avx2,fma")]
 unsafe fn grid_velocity_at_avx2<R: Real, const L: usize>(
     grids: &[VortexGrid],
+    runs: &[SlotRun],
     p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    grid_velocity_at_portable::<R, L>(grids, p, rc2, v)
+    grid_velocity_at_portable::<R, L>(grids, runs, p, rc2, v)
 }
 
 /// The grid loop compiled for AVX-512.
@@ -1057,30 +1115,45 @@ unsafe fn grid_velocity_at_avx2<R: Real, const L: usize>(
 #[target_feature(enable = "avx512f,avx2,fma")]
 unsafe fn grid_velocity_at_avx512<R: Real, const L: usize>(
     grids: &[VortexGrid],
+    runs: &[SlotRun],
     p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    grid_velocity_at_portable::<R, L>(grids, p, rc2, v)
+    grid_velocity_at_portable::<R, L>(grids, runs, p, rc2, v)
 }
 
-/// Velocity at one point from `grids`, on the instruction set `isa` (bit-identical on all).
+/// Velocity (m/s) at `p` (m) from the edges of `runs` of `grids`, with the squared core radius
+/// `rc2` (m^2), on the widest instruction set (bit-identical on all): the treecode's near field.
+pub(super) fn grid_runs_velocity_at<R: Real, const L: usize>(
+    grids: &[VortexGrid],
+    runs: &[SlotRun],
+    p: [f64; 3],
+    rc2: f64,
+    v: &mut NodeVectors<R>,
+) -> [f64; 3] {
+    grid_velocity_at::<R, L>(grids, runs, p, rc2, v, Isa::detect())
+}
+
+/// Velocity at one point from `runs` of `grids`, on the instruction set `isa` (bit-identical on
+/// all).
 #[inline]
 fn grid_velocity_at<R: Real, const L: usize>(
     grids: &[VortexGrid],
+    runs: &[SlotRun],
     p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
     isa: Isa,
 ) -> [f64; 3] {
     match isa {
-        Isa::Portable => grid_velocity_at_portable::<R, L>(grids, p, rc2, v),
+        Isa::Portable => grid_velocity_at_portable::<R, L>(grids, runs, p, rc2, v),
         // SAFETY: `Isa::detect` returns Avx2 only when the CPU has AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { grid_velocity_at_avx2::<R, L>(grids, p, rc2, v) },
+        Isa::Avx2 => unsafe { grid_velocity_at_avx2::<R, L>(grids, runs, p, rc2, v) },
         // SAFETY: `Isa::detect` returns Avx512 only when the CPU has AVX-512F, AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { grid_velocity_at_avx512::<R, L>(grids, p, rc2, v) },
+        Isa::Avx512 => unsafe { grid_velocity_at_avx512::<R, L>(grids, runs, p, rc2, v) },
     }
 }
 
@@ -1128,12 +1201,13 @@ fn accumulate_grids<R: Real, const L: usize>(
     parallel: bool,
 ) {
     let (rc2, isa) = (core_radius_m * core_radius_m, Isa::detect());
+    let runs = whole_grids(grids);
     accumulate(
         points,
         out,
         parallel,
         || NodeVectors::<R>::for_grids(grids),
-        |scratch, p| grid_velocity_at::<R, L>(grids, p, rc2, scratch, isa),
+        |scratch, p| grid_velocity_at::<R, L>(grids, &runs, p, rc2, scratch, isa),
     );
 }
 
@@ -1383,6 +1457,52 @@ mod tests {
         }
     }
 
+    #[test]
+    fn runs_that_tile_the_grids_sum_to_the_whole() {
+        // Runs that start and end inside lanes, in both precisions: each slot counts once.
+        let grid = wavy_grid(true);
+        let grids = [grid.clone(), grid.mirror_image()];
+        let slots = grid.rows() * grid.cols();
+        let cuts = [0, 5, 21, 22, 40, slots];
+        let runs: Vec<SlotRun> = (0..2)
+            .flat_map(|g| {
+                cuts.windows(2).map(move |c| SlotRun {
+                    grid: g,
+                    slots: c[0]..c[1],
+                })
+            })
+            .collect();
+        let points = grid_targets();
+        let mut whole = vec![[0.0; 3]; points.len()];
+        add_grid_induced_velocity(&grids, &points, 1e-3, &mut whole);
+        let by_runs = |single: bool| -> Vec<[f64; 3]> {
+            points
+                .iter()
+                .map(|&p| {
+                    (runs.iter()).fold([0.0; 3], |sum, run| {
+                        let run = std::slice::from_ref(run);
+                        let v = if single {
+                            let mut scratch = NodeVectors::<f32>::for_grids(&grids);
+                            grid_runs_velocity_at::<f32, SINGLE_LANES>(
+                                &grids,
+                                run,
+                                p,
+                                1e-6,
+                                &mut scratch,
+                            )
+                        } else {
+                            let mut scratch = NodeVectors::<f64>::for_grids(&grids);
+                            grid_runs_velocity_at::<f64, LANES>(&grids, run, p, 1e-6, &mut scratch)
+                        };
+                        std::array::from_fn(|d| sum[d] + v[d])
+                    })
+                })
+                .collect()
+        };
+        assert_close(&by_runs(false), &whole, 1e-13, "double precision");
+        assert_close(&by_runs(true), &whole, 1e-5, "single precision");
+    }
+
     /// The grid loop in `R` with `L` lanes on `isa`, point by point.
     fn grid_velocities_on<R: Real, const L: usize>(
         grids: &[VortexGrid],
@@ -1390,9 +1510,10 @@ mod tests {
         isa: Isa,
     ) -> Vec<[f64; 3]> {
         let mut scratch = NodeVectors::<R>::for_grids(grids);
+        let runs = whole_grids(grids);
         points
             .iter()
-            .map(|&p| grid_velocity_at::<R, L>(grids, p, 1e-4, &mut scratch, isa))
+            .map(|&p| grid_velocity_at::<R, L>(grids, &runs, p, 1e-4, &mut scratch, isa))
             .collect()
     }
 

@@ -6,8 +6,10 @@
 //! the bound legs' midpoints (the loads); small problems stay on the direct kernel.
 //!
 //! Sources (the vortex segments, mirror images included) keep the structure of their sheets:
-//! each [`VortexGrid`]'s edge slots are halved along the longer side into patches of a few dozen
-//! segments, and the grids' subtrees are joined above them, in one pass without sorting. Targets
+//! each [`VortexGrid`]'s edge slots are halved along the longer side (columns only at whole SIMD
+//! lanes) into patches of a few dozen segments, and the grids' subtrees are joined above them,
+//! in one pass in preorder without sorting. Each leaf keeps its patch as runs of consecutive
+//! slots, which is what the grid kernel sums. Targets
 //! go into a binary tree of boxes split at the median of the longest side, in leaves of a few
 //! dozen points. For every source box the moments of its vorticity about the box centre c are
 //! formed once,
@@ -29,8 +31,10 @@
 //! (2|n| - 1) sum_j R_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2e_j} = 0. Each target leaf walks the
 //! source tree once: a box whose radius, plus the leaf's, is at most `theta` times the distance
 //! between their centres is evaluated by its expansion at every target of the leaf (the targets
-//! in SIMD lanes); other boxes are opened, and leaves that are near are summed directly by the
-//! exact regularized segment law of [`super::kernel`]. The error falls as theta^(p + 1); the
+//! in SIMD lanes); other boxes are opened, and leaves that are near are summed directly, by the
+//! exact regularized law of the direct sum itself: the grid kernel of [`super::kernel`] over the
+//! near leaves' slot runs (sorted and joined where they meet, so that a near field along a
+//! narrow sheet is one long run per grid). The error falls as theta^(p + 1); the
 //! order and theta come from the relative tolerance ([`TreeParameters::for_tolerance`], measured:
 //! the error is max |v_tree - v_direct| / max |v_direct| over all targets).
 //!
@@ -44,17 +48,17 @@
 
 use rayon::prelude::*;
 
-use super::aligned::CacheAligned;
 use super::config::{UvlmConfig, WakeSummation};
 use super::kernel::{
-    add_grid_induced_velocity_in, edge_kernel, lane, on_widest_instruction_set, Precision, Real,
-    SegmentSet, VortexGrid, INV_FOUR_PI, LANES, SINGLE_LANES,
+    add_grid_induced_velocity_in, grid_runs_velocity_at, on_widest_instruction_set, NodeVectors,
+    Precision, Real, SegmentSet, SlotRun, VortexGrid, INV_FOUR_PI, LANES, SINGLE_LANES,
 };
 
 /// Most targets in a leaf of the target tree: whole lanes of both precisions.
 const TARGET_LEAF: usize = 32;
-/// Most segments in a leaf of the source tree.
-const SOURCE_LEAF: usize = 32;
+/// Most edge slots in a leaf patch of the source tree (a slot holds up to two segments), unless
+/// the patch is one row narrower than two lanes.
+const LEAF_SLOTS: usize = 32;
 /// A far box with fewer segments than this is summed directly (cheaper than its expansion).
 const FEWEST_EXPANDED: usize = 12;
 /// Below this many segment-target pairs the direct sum is used: the crossover measured at the
@@ -215,16 +219,18 @@ pub fn add_tree_induced_velocity(
     }
     match precision {
         Precision::Double => {
-            tree_sum::<f64, LANES>(&sources, points, core_radius_m, parameters, out);
+            tree_sum::<f64, LANES>(grids, &sources, points, core_radius_m, parameters, out);
         }
         Precision::Single => {
-            tree_sum::<f32, SINGLE_LANES>(&sources, points, core_radius_m, parameters, out);
+            let sum = tree_sum::<f32, SINGLE_LANES>;
+            sum(grids, &sources, points, core_radius_m, parameters, out);
         }
     }
 }
 
 /// The treecode in `R` with `L` target lanes.
 fn tree_sum<R: Real, const L: usize>(
+    grids: &[VortexGrid],
     sources: &SourceTree,
     points: &[[f64; 3]],
     core_radius_m: f64,
@@ -235,6 +241,7 @@ fn tree_sum<R: Real, const L: usize>(
     let terms = MultiIndices::new(parameters.order);
     let moments = Moments::of(sources, &terms);
     let field = Field {
+        grids,
         sources,
         terms: &terms,
         moments: &moments,
@@ -252,14 +259,15 @@ fn tree_sum<R: Real, const L: usize>(
         pieces.push((leaf, head));
         rest = tail;
     }
-    pieces
-        .par_iter_mut()
-        .for_each_init(LeafScratch::<R>::default, |scratch, (leaf, v)| {
+    pieces.par_iter_mut().for_each_init(
+        || LeafScratch::<R>::for_grids(grids),
+        |scratch, (leaf, v)| {
             on_widest_instruction_set(
                 #[inline(always)]
                 || field.at_leaf::<R, L>(&targets, *leaf, scratch, v),
             );
-        });
+        },
+    );
     for (k, v) in targets.order.iter().zip(&velocity) {
         for d in 0..3 {
             out[*k][d] += v[d];
@@ -418,100 +426,165 @@ fn bounds(points: impl Iterator<Item = [f64; 3]>) -> ([f64; 3], [f64; 3]) {
     (lo, hi)
 }
 
-/// Most edge slots in a leaf patch: about [`SOURCE_LEAF`] segments (a slot holds up to two).
-const PATCH_SLOTS: usize = SOURCE_LEAF / 2;
-
 /// The tree of the source segments: each grid split into patches of its edge slots (rows x
 /// columns, halved along the longer side), the grids joined above them. The structure of the
-/// sheets gives compact boxes without sorting: building it is one pass over the segments.
+/// sheets gives compact boxes without sorting: building it is one pass over the segments, in
+/// preorder. Each leaf keeps its patch as runs of consecutive slots, for the grid kernel's direct
+/// sums.
 struct SourceTree {
     boxes: Boxes,
-    /// The segments in tree order: box `s` holds `segments[begin..end]`.
+    /// The segments in tree order: box `s` holds `segments[begin..end]` (for the moments).
     segments: SegmentSet,
-    /// Squared length (m^2) of each segment, as the direct kernel takes it.
-    length2: Vec<f64>,
+    /// The slot runs of the leaves, in tree order.
+    runs: Vec<SlotRun>,
+    /// Box `s` holds `runs[node_runs[s]]`.
+    node_runs: Vec<std::ops::Range<usize>>,
 }
 
 impl SourceTree {
     fn of_grids(grids: &[VortexGrid]) -> Self {
         let total = grids.iter().map(VortexGrid::segment_count).sum();
-        let mut segments = SegmentSet::with_capacity(total);
-        let mut forest: Vec<Vec<Node>> = Vec::with_capacity(grids.len());
-        for grid in grids {
-            let patch = Patch {
+        let mut builder = SourceBuilder {
+            grids,
+            nodes: Vec::new(),
+            node_runs: Vec::new(),
+            segments: SegmentSet::with_capacity(total),
+            runs: Vec::new(),
+        };
+        if !grids.is_empty() {
+            builder.grids(0..grids.len());
+        }
+        SourceTree {
+            boxes: Boxes::of(builder.nodes),
+            segments: builder.segments,
+            runs: builder.runs,
+            node_runs: builder.node_runs,
+        }
+    }
+
+    /// The slot runs of box `node` (its leaves' runs, in tree order).
+    fn runs_of(&self, node: usize) -> &[SlotRun] {
+        &self.runs[self.node_runs[node].clone()]
+    }
+}
+
+/// A source tree under construction: boxes are pushed in preorder, with their segments and slot
+/// runs in tree order.
+struct SourceBuilder<'a> {
+    grids: &'a [VortexGrid],
+    nodes: Vec<Node>,
+    node_runs: Vec<std::ops::Range<usize>>,
+    segments: SegmentSet,
+    runs: Vec<SlotRun>,
+}
+
+impl SourceBuilder<'_> {
+    /// The subtree of the grids numbered `range` (not empty), balanced over their count.
+    fn grids(&mut self, range: std::ops::Range<usize>) {
+        if range.len() == 1 {
+            let grid = &self.grids[range.start];
+            let whole = Patch {
+                grid: range.start,
                 rows: 0..grid.rows(),
                 cols: 0..grid.cols(),
             };
-            forest.push(patch.subtree(grid, &mut segments));
+            return self.patch(whole);
         }
-        Self::of_parts(joined_forest(forest), segments)
+        let mid = (range.start + range.end) / 2;
+        self.parent(|b| b.grids(range.start..mid), |b| b.grids(mid..range.end));
     }
 
-    /// The tree of `nodes` over `segments` (tree order).
-    fn of_parts(nodes: Vec<Node>, segments: SegmentSet) -> Self {
-        let length2 = (0..segments.len())
-            .map(|k| {
-                let (a, b) = segment_ends(&segments, k);
-                let r0: [f64; 3] = std::array::from_fn(|d| b[d] - a[d]);
-                r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]
-            })
-            .collect();
-        SourceTree {
-            boxes: Boxes::of(nodes),
-            segments,
-            length2,
+    /// The subtree of `patch`: a leaf (with no segments if it carries nothing, a point at its
+    /// first node), or the parent of its halves.
+    fn patch(&mut self, patch: Patch) {
+        let grid = &self.grids[patch.grid];
+        let (rows, cols) = (patch.rows.len(), patch.cols.len());
+        if rows * cols > LEAF_SLOTS && (rows > 1 || patch.splits_columns()) {
+            let (first, second) = patch.halves(grid);
+            return self.parent(|b| b.patch(first), |b| b.patch(second));
         }
+        let (begin, first_run) = (self.segments.len(), self.runs.len());
+        let (rows, cols) = (patch.rows.clone(), patch.cols.clone());
+        grid.append_patch_segments(rows.clone(), cols.clone(), &mut self.segments);
+        let end = self.segments.len();
+        let (lo, hi) = if begin == end {
+            let corner = grid.node(rows.start, cols.start);
+            (corner, corner)
+        } else {
+            self.runs.extend(patch.runs(grid));
+            bounds((begin..end).flat_map(|k| {
+                let (a, b) = segment_ends(&self.segments, k);
+                [a, b]
+            }))
+        };
+        self.nodes.push(Node {
+            lo,
+            hi,
+            begin,
+            end,
+            children: None,
+        });
+        self.node_runs.push(first_run..self.runs.len());
+    }
+
+    /// A box over the two subtrees that `first` and `second` push after it.
+    fn parent(&mut self, first: impl FnOnce(&mut Self), second: impl FnOnce(&mut Self)) {
+        let id = self.nodes.len();
+        self.nodes.push(Node {
+            lo: [0.0; 3],
+            hi: [0.0; 3],
+            begin: 0,
+            end: 0,
+            children: None,
+        });
+        self.node_runs.push(0..0);
+        first(self);
+        let second_id = self.nodes.len();
+        second(self);
+        let (a, b) = (&self.nodes[id + 1], &self.nodes[second_id]);
+        let node = Node {
+            lo: std::array::from_fn(|d| a.lo[d].min(b.lo[d])),
+            hi: std::array::from_fn(|d| a.hi[d].max(b.hi[d])),
+            begin: a.begin,
+            end: b.end,
+            children: Some([id + 1, second_id]),
+        };
+        self.nodes[id] = node;
+        self.node_runs[id] = self.node_runs[id + 1].start..self.node_runs[second_id].end;
     }
 }
 
-/// Subtrees joined pairwise into one tree (balanced over their count).
-fn joined_forest(mut forest: Vec<Vec<Node>>) -> Vec<Node> {
-    match forest.len() {
-        0 => Vec::new(),
-        1 => forest.pop().expect("one tree"),
-        n => {
-            let second = forest.split_off(n / 2);
-            joined(joined_forest(forest), joined_forest(second))
-        }
-    }
-}
-
-/// A rectangle of a grid's edge slots.
+/// A rectangle of the edge slots of grid number `grid`. Its columns start on a whole lane of the
+/// single-precision kernel and are split only at whole lanes, so that its rows are runs of the
+/// grid kernel that fill its lanes (full-width rows are one run).
 #[derive(Clone)]
 struct Patch {
+    grid: usize,
     rows: std::ops::Range<usize>,
     cols: std::ops::Range<usize>,
 }
 
 impl Patch {
-    /// The nodes of the subtree of this patch of `grid` (empty if it carries nothing); its
-    /// segments are appended to `segments` in tree order.
-    fn subtree(&self, grid: &VortexGrid, segments: &mut SegmentSet) -> Vec<Node> {
-        let (rows, cols) = (self.rows.len(), self.cols.len());
-        if rows * cols <= PATCH_SLOTS {
-            let begin = segments.len();
-            grid.append_patch_segments(self.rows.clone(), self.cols.clone(), segments);
-            let end = segments.len();
-            if begin == end {
-                return Vec::new();
-            }
-            let ends = (begin..end).flat_map(|k| {
-                let (a, b) = segment_ends(segments, k);
-                [a, b]
-            });
-            let (lo, hi) = bounds(ends);
-            return vec![Node {
-                lo,
-                hi,
-                begin,
-                end,
-                children: None,
-            }];
+    /// Whether the columns can be halved at a whole lane, leaving at least a lane on each side.
+    fn splits_columns(&self) -> bool {
+        self.cols.len() >= 2 * SINGLE_LANES
+    }
+
+    /// The patch's slots as runs: one for full-width rows, else one per row.
+    fn runs(&self, grid: &VortexGrid) -> Vec<SlotRun> {
+        let slot = |i: usize, j: usize| i * grid.cols() + j;
+        let run = |slots| SlotRun {
+            grid: self.grid,
+            slots,
+        };
+        if self.cols == (0..grid.cols()) {
+            vec![run(slot(self.rows.start, 0)..slot(self.rows.end, 0))]
+        } else {
+            let cols = self.cols.clone();
+            (self.rows.clone())
+                .map(|i| run(slot(i, cols.start)..slot(i, cols.end)))
+                .collect()
         }
-        let (first, second) = self.halves(grid);
-        let first = first.subtree(grid, segments);
-        let second = second.subtree(grid, segments);
-        joined(first, second)
     }
 
     /// The two halves of this patch, split across its longer side (measured through its
@@ -529,28 +602,24 @@ impl Patch {
             grid.node(mid_row.min(last_row), last_col),
             grid.node(mid_row.min(last_row), cols.start),
         ));
-        let split_rows = cols.len() < 2 || (rows.len() >= 2 && along_rows >= along_cols);
+        let split_rows = !self.splits_columns() || (rows.len() >= 2 && along_rows >= along_cols);
+        let grid_index = self.grid;
+        let part = |rows, cols| Patch {
+            grid: grid_index,
+            rows,
+            cols,
+        };
         if split_rows {
             (
-                Patch {
-                    rows: rows.start..mid_row,
-                    cols: cols.clone(),
-                },
-                Patch {
-                    rows: mid_row..rows.end,
-                    cols,
-                },
+                part(rows.start..mid_row, cols.clone()),
+                part(mid_row..rows.end, cols),
             )
         } else {
+            // Whole lanes on the first side, at least one lane on the second.
+            let lane_col = cols.start + cols.len() / 2 / SINGLE_LANES * SINGLE_LANES;
             (
-                Patch {
-                    rows: rows.clone(),
-                    cols: cols.start..mid_col,
-                },
-                Patch {
-                    rows,
-                    cols: mid_col..cols.end,
-                },
+                part(rows.clone(), cols.start..lane_col),
+                part(rows, lane_col..cols.end),
             )
         }
     }
@@ -573,6 +642,9 @@ struct MultiIndices {
     minus_two: Vec<[usize; 3]>,
     /// Index of n + e_j, for the moments.
     plus_one: Vec<[usize; 3]>,
+    /// For the monomials h^n of degree >= 1: (index of n - e_j, j) for the first axis j with
+    /// n_j > 0.
+    monomial_parent: Vec<(usize, usize)>,
     /// For the moments: (index of m, index of n - m, binomial coefficient C(n, m)) for every
     /// m <= n, the terms of the shift of moments to another centre.
     shift: Vec<Vec<(usize, usize, f64)>>,
@@ -618,8 +690,16 @@ impl MultiIndices {
                 terms
             })
             .collect();
+        let monomial_parent = exponent[..moment_count]
+            .iter()
+            .map(|&n| match (0..3).find(|&j| n[j] > 0) {
+                Some(j) => (step(n, j, 1), j),
+                None => (NONE, 0),
+            })
+            .collect();
         MultiIndices {
             moment_count,
+            monomial_parent,
             degree: exponent.iter().map(|n| n.iter().sum()).collect(),
             minus_one: exponent
                 .iter()
@@ -648,10 +728,8 @@ impl MultiIndices {
     fn monomials(&self, h: [f64; 3], out: &mut [f64]) {
         out[0] = 1.0;
         for t in 1..self.moment_count {
-            let j = (0..3)
-                .find(|&j| self.minus_one[t][j] != NONE)
-                .expect("a term of positive degree has a lower neighbour");
-            out[t] = out[self.minus_one[t][j]] * h[j];
+            let (parent, j) = self.monomial_parent[t];
+            out[t] = out[parent] * h[j];
         }
     }
 }
@@ -702,6 +780,7 @@ fn gauss_on_unit_interval(degree: usize) -> Vec<(f64, f64)> {
 /// The moments about `centre` (m) of the segments `range` of `sorted`: for each moment term n,
 /// sum of Gamma (B - A) times the integral along the segment of (centre - y)^n, by Gauss-Legendre
 /// (exact for these polynomials).
+#[cfg(test)]
 fn segment_moments(
     terms: &MultiIndices,
     sorted: &SegmentSet,
@@ -712,20 +791,42 @@ fn segment_moments(
     let rule = gauss_on_unit_interval(terms.degree[count - 1]);
     let mut moments = vec![[0.0; 3]; count];
     let mut power = vec![0.0; count];
+    add_segment_moments(
+        terms,
+        &rule,
+        sorted,
+        range,
+        centre,
+        &mut power,
+        &mut moments,
+    );
+    moments
+}
+
+/// Add to `moments` the moments of [`segment_moments`] with the Gauss-Legendre `rule`;
+/// `power` is scratch of one entry per moment term.
+fn add_segment_moments(
+    terms: &MultiIndices,
+    rule: &[(f64, f64)],
+    sorted: &SegmentSet,
+    range: std::ops::Range<usize>,
+    centre: [f64; 3],
+    power: &mut [f64],
+    moments: &mut [[f64; 3]],
+) {
     for k in range {
         let (a, b) = segment_ends(sorted, k);
         let element: [f64; 3] = std::array::from_fn(|d| sorted.gamma[k] * (b[d] - a[d]));
-        for &(t, w) in &rule {
+        for &(t, w) in rule {
             let h = std::array::from_fn(|d| centre[d] - (a[d] + t * (b[d] - a[d])));
-            terms.monomials(h, &mut power);
-            for (m, &p) in moments.iter_mut().zip(&power) {
+            terms.monomials(h, power);
+            for (m, &p) in moments.iter_mut().zip(power.iter()) {
                 for d in 0..3 {
                     m[d] += w * p * element[d];
                 }
             }
         }
     }
-    moments
 }
 
 /// The multipole moments of every source box about its centre: `moment_count` vectors per node.
@@ -743,20 +844,21 @@ impl Moments {
             values: vec![[0.0; 3]; count * nodes.len()],
         };
         // Leaves from their segments, in parallel.
-        let leaf_moments: Vec<Vec<[f64; 3]>> = leaves
-            .par_iter()
-            .map(|&leaf| {
-                let node = &nodes[leaf];
-                segment_moments(
-                    terms,
-                    &sources.segments,
-                    node.begin..node.end,
-                    node.centre(),
-                )
-            })
-            .collect();
-        for (&leaf, m) in leaves.iter().zip(leaf_moments) {
-            moments.values[leaf * count..(leaf + 1) * count].copy_from_slice(&m);
+        let rule = gauss_on_unit_interval(terms.degree[count - 1]);
+        let mut leaf_moments = vec![[0.0; 3]; count * leaves.len()];
+        leaf_moments
+            .par_chunks_mut(count)
+            .zip(leaves.par_iter())
+            .for_each_init(
+                || vec![0.0; count],
+                |power, (m, &leaf)| {
+                    let node = &nodes[leaf];
+                    let (range, centre) = (node.begin..node.end, node.centre());
+                    add_segment_moments(terms, &rule, &sources.segments, range, centre, power, m);
+                },
+            );
+        for (&leaf, m) in leaves.iter().zip(leaf_moments.chunks(count)) {
+            moments.values[leaf * count..(leaf + 1) * count].copy_from_slice(m);
         }
         // Parents from their children (children are numbered after their parent).
         let mut power = vec![0.0; count];
@@ -793,6 +895,7 @@ impl Moments {
 /// Everything a target leaf reads: the source tree with its segments, the expansion's terms and
 /// moments.
 struct Field<'a> {
+    grids: &'a [VortexGrid],
     sources: &'a SourceTree,
     terms: &'a MultiIndices,
     moments: &'a Moments,
@@ -801,121 +904,50 @@ struct Field<'a> {
 }
 
 /// Per-task scratch, reused from leaf to leaf.
-#[derive(Default)]
 struct LeafScratch<R: Real> {
     stack: Vec<usize>,
     far: Vec<usize>,
     near: Vec<usize>,
-    segments: LocalSegments<R>,
+    /// The near boxes' slot runs, sorted and merged.
+    runs: Vec<SlotRun>,
+    /// The grid kernel's node vectors.
+    nodes: NodeVectors<R>,
     /// Taylor coefficients a_n, one lane array per term (as flat lanes).
     coefficients: Vec<R>,
 }
 
-/// Segments in coordinates relative to a target leaf's centre, rounded to `R`, padded to whole
-/// lanes with segments that carry nothing. The arrays start on cache lines (as the grid's do) and
-/// grow, never shrink, from leaf to leaf.
-struct LocalSegments<R: Real> {
-    /// A x, A y, A z, B x, B y, B z (m, from the leaf centre), Gamma (m^2/s), |B - A|^2 (m^2).
-    arrays: [CacheAligned<R>; 8],
-    /// Segments held, padding included (a whole number of lanes).
-    len: usize,
-}
-
-impl<R: Real> Default for LocalSegments<R> {
-    fn default() -> Self {
-        LocalSegments {
-            arrays: Default::default(),
-            len: 0,
+impl<R: Real> LeafScratch<R> {
+    fn for_grids(grids: &[VortexGrid]) -> Self {
+        LeafScratch {
+            stack: Vec::new(),
+            far: Vec::new(),
+            near: Vec::new(),
+            runs: Vec::new(),
+            nodes: NodeVectors::for_grids(grids),
+            coefficients: Vec::new(),
         }
     }
 }
 
-impl<R: Real> LocalSegments<R> {
-    /// The segments of source boxes `nodes` relative to `origin`, padded to `lanes`.
-    fn gather(&mut self, sources: &SourceTree, nodes: &[usize], origin: [f64; 3], lanes: usize) {
-        let boxes = &sources.boxes.nodes;
-        let count: usize = nodes.iter().map(|&s| boxes[s].len()).sum();
-        let padded = count.div_ceil(lanes) * lanes;
-        if self.arrays[0].len() < padded {
-            let capacity = padded.next_power_of_two();
-            self.arrays = std::array::from_fn(|_| CacheAligned::zeros(capacity));
-        }
-        let s = &sources.segments;
-        let [ax, ay, az, bx, by, bz, gamma, length2] = &mut self.arrays;
-        let mut at = 0;
-        for &n in nodes {
-            for k in boxes[n].begin..boxes[n].end {
-                ax[at] = R::of(s.ax[k] - origin[0]);
-                ay[at] = R::of(s.ay[k] - origin[1]);
-                az[at] = R::of(s.az[k] - origin[2]);
-                bx[at] = R::of(s.bx[k] - origin[0]);
-                by[at] = R::of(s.by[k] - origin[1]);
-                bz[at] = R::of(s.bz[k] - origin[2]);
-                gamma[at] = R::of(s.gamma[k]);
-                length2[at] = R::of(sources.length2[k]);
-                at += 1;
+/// `runs` in order of grid and first slot, with runs that meet joined into one (fewer and longer
+/// runs fill more of the grid kernel's lanes).
+fn merge_runs(runs: &mut Vec<SlotRun>) {
+    runs.sort_unstable_by_key(|run| (run.grid, run.slots.start));
+    let mut merged = 0;
+    for k in 0..runs.len() {
+        if merged > 0 {
+            let (done, rest) = runs.split_at_mut(k);
+            let last = &mut done[merged - 1];
+            if last.grid == rest[0].grid && last.slots.end == rest[0].slots.start {
+                last.slots.end = rest[0].slots.end;
+                continue;
             }
         }
-        // Padding: collapsed segments at the origin, masked by their zero length.
-        for w in self.arrays.iter_mut() {
-            w[count..padded].fill(R::ZERO);
-        }
-        self.len = padded;
+        runs.swap(merged, k);
+        merged += 1;
     }
-
-    /// Velocity (without 1 / (4 pi)) at `p` (relative to the same origin) from all segments.
-    #[inline(always)]
-    fn velocity_at<const L: usize>(&self, p: [R; 3], rc2: R) -> [f64; 3] {
-        let mut acc = [[R::ZERO; L]; 3];
-        assert!(
-            self.len.is_multiple_of(L) && self.arrays.iter().all(|w| w.len() >= self.len),
-            "whole lanes within the arrays"
-        );
-        let [ax, ay, az, bx, by, bz, gamma, length2] = &self.arrays;
-        for k in (0..self.len).step_by(L) {
-            // SAFETY: k + L <= len <= every array's length (asserted).
-            let (ax, ay, az, bx, by, bz, gamma, length2): LaneSegments<R, L> = unsafe {
-                (
-                    lane(ax, k),
-                    lane(ay, k),
-                    lane(az, k),
-                    lane(bx, k),
-                    lane(by, k),
-                    lane(bz, k),
-                    lane(gamma, k),
-                    lane(length2, k),
-                )
-            };
-            for l in 0..L {
-                let r1 = [p[0] - ax[l], p[1] - ay[l], p[2] - az[l]];
-                let r2 = [p[0] - bx[l], p[1] - by[l], p[2] - bz[l]];
-                let l1 = r1[2]
-                    .mul_add(r1[2], r1[1].mul_add(r1[1], r1[0] * r1[0]))
-                    .sqrt();
-                let l2 = r2[2]
-                    .mul_add(r2[2], r2[1].mul_add(r2[1], r2[0] * r2[0]))
-                    .sqrt();
-                let (c, f) = edge_kernel(r1, l1, r2, l2, length2[l], gamma[l], rc2);
-                for d in 0..3 {
-                    acc[d][l] = c[d].mul_add(f, acc[d][l]);
-                }
-            }
-        }
-        acc.map(|lanes| lanes.iter().map(|x| x.to_f64()).sum())
-    }
+    runs.truncate(merged);
 }
-
-/// One lane of local segments: A, B, Gamma and |B - A|^2.
-type LaneSegments<R, const L: usize> = (
-    [R; L],
-    [R; L],
-    [R; L],
-    [R; L],
-    [R; L],
-    [R; L],
-    [R; L],
-    [R; L],
-);
 
 impl Field<'_> {
     /// The velocity at the targets of `leaf` (tree order) into `out`: the direct sum of the near
@@ -934,18 +966,22 @@ impl Field<'_> {
             stack,
             far,
             near,
-            segments,
+            runs,
+            nodes,
             coefficients,
         } = scratch;
         self.interactions(centre, radius, stack, far, near);
 
-        segments.gather(self.sources, near, centre, L);
-        let rc2 = R::of(self.core_radius_m * self.core_radius_m);
+        runs.clear();
+        for &s in near.iter() {
+            runs.extend_from_slice(self.sources.runs_of(s));
+        }
+        merge_runs(runs);
+        let rc2 = self.core_radius_m * self.core_radius_m;
         let members = &targets.order[node.begin..node.end];
         for (o, &k) in out.iter_mut().zip(members) {
-            let x = targets.positions[k];
-            let p = std::array::from_fn(|d| R::of(x[d] - centre[d]));
-            *o = segments.velocity_at::<L>(p, rc2).map(|v| INV_FOUR_PI * v);
+            let p = targets.positions[k];
+            *o = grid_runs_velocity_at::<R, L>(self.grids, runs, p, rc2, nodes);
         }
 
         for (chunk, out) in members.chunks(L).zip(out.chunks_mut(L)) {
@@ -1101,14 +1137,21 @@ mod tests {
             end: segments.len(),
             children: None,
         };
-        SourceTree::of_parts(vec![leaf], segments)
+        SourceTree {
+            boxes: Boxes::of(vec![leaf]),
+            segments,
+            runs: Vec::new(),
+            node_runs: std::iter::once(0..0).collect(),
+        }
     }
 
     #[test]
     fn patches_hold_every_carrying_edge_once_inside_nested_boxes() {
-        let (wake, _) = rolled_up_wake(9, 12);
-        let image = wake.mirror_image();
-        let grids = [wake, image];
+        // A wide sheet (split across its columns too) and a narrow one, with the wide one's image.
+        let (wide, _) = rolled_up_wake(9, 40);
+        let (narrow, _) = rolled_up_wake(30, 6);
+        let image = wide.mirror_image();
+        let grids = [wide, narrow, image];
         let tree = SourceTree::of_grids(&grids);
         // The same segments as the grids' own list, in another order.
         let key = |s: &SegmentSet, k: usize| {
@@ -1130,17 +1173,20 @@ mod tests {
             keys
         };
         assert_eq!(sorted_keys(&tree.segments), sorted_keys(&expected));
-        // Leaves tile the segments in order, with at most SOURCE_LEAF each; every box holds its
-        // segments and its children's ranges.
+        // Leaves tile the segments and the runs in order, each at most 2 LEAF_SLOTS segments;
+        // every box holds its segments and its children's.
         let nodes = &tree.boxes.nodes;
-        let mut next = 0;
+        let (mut next, mut next_run) = (0, 0);
         for &leaf in &tree.boxes.leaves {
             assert_eq!(nodes[leaf].begin, next);
-            assert!(nodes[leaf].len() <= SOURCE_LEAF && nodes[leaf].len() > 0);
+            assert_eq!(tree.node_runs[leaf].start, next_run);
+            assert!(nodes[leaf].len() <= 2 * LEAF_SLOTS);
             next = nodes[leaf].end;
+            next_run = tree.node_runs[leaf].end;
         }
-        assert_eq!(next, tree.segments.len());
-        for node in nodes {
+        assert_eq!((next, next_run), (tree.segments.len(), tree.runs.len()));
+        assert!(tree.boxes.leaves.len() > grids.len(), "the grids are split");
+        for (id, node) in nodes.iter().enumerate() {
             for k in node.begin..node.end {
                 let (a, b) = segment_ends(&tree.segments, k);
                 for d in 0..3 {
@@ -1148,11 +1194,47 @@ mod tests {
                 }
             }
             if let Some([first, second]) = node.children {
+                assert_eq!(first, id + 1, "preorder");
                 assert_eq!(nodes[first].begin, node.begin);
                 assert_eq!(nodes[first].end, nodes[second].begin);
                 assert_eq!(nodes[second].end, node.end);
+                assert_eq!(tree.node_runs[first].end, tree.node_runs[second].start);
             }
         }
+        // The runs cover every edge slot that carries circulation once, and nothing else.
+        for (g, grid) in grids.iter().enumerate() {
+            let mut covered = vec![0; grid.rows() * grid.cols()];
+            for run in tree.runs.iter().filter(|run| run.grid == g) {
+                for slot in run.slots.clone() {
+                    covered[slot] += 1;
+                }
+            }
+            let mut carrying = SegmentSet::default();
+            for (slot, &times) in covered.iter().enumerate() {
+                let (i, j) = (slot / grid.cols(), slot % grid.cols());
+                let before = carrying.len();
+                grid.append_patch_segments(i..i + 1, j..j + 1, &mut carrying);
+                assert!(times <= 1, "slot {slot} of grid {g} in {times} runs");
+                assert!(
+                    times == 1 || carrying.len() == before,
+                    "slot {slot} left out"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn runs_that_meet_are_merged_in_order() {
+        let run = |grid, slots| SlotRun { grid, slots };
+        let mut runs = vec![
+            run(1, 0..9),
+            run(0, 18..27),
+            run(0, 0..9),
+            run(0, 9..18),
+            run(1, 20..30),
+        ];
+        merge_runs(&mut runs);
+        assert_eq!(runs, [run(0, 0..27), run(1, 0..9), run(1, 20..30)]);
     }
 
     /// `n` segments of varied length, direction and circulation inside the unit cube.
