@@ -536,6 +536,18 @@ impl VortexGrid {
         set
     }
 
+    /// Lower and upper corners (m) of the box bounding the nodes.
+    pub(super) fn node_bounds(&self) -> ([f64; 3], [f64; 3]) {
+        let n = self.rows * self.cols;
+        let range = |w: &[f64]| {
+            (w[..n].iter()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            })
+        };
+        let [x, y, z] = [&self.x, &self.y, &self.z].map(|w| range(w));
+        ([x.0, y.0, z.0], [x.1, y.1, z.1])
+    }
+
     /// Node (i, j) (m).
     pub(super) fn node(&self, i: usize, j: usize) -> [f64; 3] {
         let k = i * self.cols + j;
@@ -1019,10 +1031,10 @@ fn whole_grids(grids: &[VortexGrid]) -> Vec<SlotRun> {
 /// Velocity at one point from the edges of `runs` of `grids`, in `R` with `L` lanes (the loop
 /// the compiler vectorizes). Nodes are visited in blocks of [`BLOCK_EDGES`] slots from the
 /// run's first whole lane: each node's vector is computed [`node_lead`] slots ahead of the edges
-/// that use it, in the same pass; the slots of a partial first or last lane outside the run are
-/// masked.
+/// that use it, in the same pass. With `PARTIAL_LANES` the slots of a partial first or last lane
+/// outside the run are masked; without, the runs must be whole lanes (whole grids).
 #[inline(always)]
-pub(super) fn grid_velocity_at_portable<R: Real, const L: usize>(
+pub(super) fn grid_velocity_at_portable<R: Real, const L: usize, const PARTIAL_LANES: bool>(
     grids: &[VortexGrid],
     runs: &[SlotRun],
     p: [f64; 3],
@@ -1036,6 +1048,10 @@ pub(super) fn grid_velocity_at_portable<R: Real, const L: usize>(
         let grid = &grids[run.grid];
         let lead = node_lead(grid.cols);
         let slots = &run.slots;
+        assert!(
+            PARTIAL_LANES || (slots.start.is_multiple_of(L) && slots.end.is_multiple_of(L)),
+            "a run of whole lanes"
+        );
         let (mut first, end) = (slots.start / L * L, slots.end.div_ceil(L) * L);
         while first < end {
             let n = (end - first).min(BLOCK_EDGES);
@@ -1056,7 +1072,7 @@ pub(super) fn grid_velocity_at_portable<R: Real, const L: usize>(
             }
             for at in (0..n).step_by(L) {
                 let k = first + at;
-                let partial = k < slots.start || k + L > slots.end;
+                let partial = PARTIAL_LANES && (k < slots.start || k + L > slots.end);
                 // SAFETY: k + lead + L <= first + lead + n, lead + at + L <= lead + n,
                 // at + cols + L <= n + lead and k + L <= first + n (asserted).
                 unsafe {
@@ -1097,14 +1113,14 @@ fn carry_lanes<R: Real, const L: usize>(acc: &mut [[R; L]; 3], total: &mut [[f64
 /// The caller must have checked that the CPU supports AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn grid_velocity_at_avx2<R: Real, const L: usize>(
+unsafe fn grid_velocity_at_avx2<R: Real, const L: usize, const PARTIAL_LANES: bool>(
     grids: &[VortexGrid],
     runs: &[SlotRun],
     p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    grid_velocity_at_portable::<R, L>(grids, runs, p, rc2, v)
+    grid_velocity_at_portable::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
 }
 
 /// The grid loop compiled for AVX-512.
@@ -1113,14 +1129,14 @@ unsafe fn grid_velocity_at_avx2<R: Real, const L: usize>(
 /// The caller must have checked that the CPU supports AVX-512F, AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-unsafe fn grid_velocity_at_avx512<R: Real, const L: usize>(
+unsafe fn grid_velocity_at_avx512<R: Real, const L: usize, const PARTIAL_LANES: bool>(
     grids: &[VortexGrid],
     runs: &[SlotRun],
     p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    grid_velocity_at_portable::<R, L>(grids, runs, p, rc2, v)
+    grid_velocity_at_portable::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
 }
 
 /// Velocity (m/s) at `p` (m) from the edges of `runs` of `grids`, with the squared core radius
@@ -1132,13 +1148,13 @@ pub(super) fn grid_runs_velocity_at<R: Real, const L: usize>(
     rc2: f64,
     v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
-    grid_velocity_at::<R, L>(grids, runs, p, rc2, v, Isa::detect())
+    grid_velocity_at::<R, L, true>(grids, runs, p, rc2, v, Isa::detect())
 }
 
 /// Velocity at one point from `runs` of `grids`, on the instruction set `isa` (bit-identical on
 /// all).
 #[inline]
-fn grid_velocity_at<R: Real, const L: usize>(
+fn grid_velocity_at<R: Real, const L: usize, const PARTIAL_LANES: bool>(
     grids: &[VortexGrid],
     runs: &[SlotRun],
     p: [f64; 3],
@@ -1147,13 +1163,17 @@ fn grid_velocity_at<R: Real, const L: usize>(
     isa: Isa,
 ) -> [f64; 3] {
     match isa {
-        Isa::Portable => grid_velocity_at_portable::<R, L>(grids, runs, p, rc2, v),
+        Isa::Portable => grid_velocity_at_portable::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v),
         // SAFETY: `Isa::detect` returns Avx2 only when the CPU has AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { grid_velocity_at_avx2::<R, L>(grids, runs, p, rc2, v) },
+        Isa::Avx2 => unsafe {
+            grid_velocity_at_avx2::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
+        },
         // SAFETY: `Isa::detect` returns Avx512 only when the CPU has AVX-512F, AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { grid_velocity_at_avx512::<R, L>(grids, runs, p, rc2, v) },
+        Isa::Avx512 => unsafe {
+            grid_velocity_at_avx512::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
+        },
     }
 }
 
@@ -1207,7 +1227,7 @@ fn accumulate_grids<R: Real, const L: usize>(
         out,
         parallel,
         || NodeVectors::<R>::for_grids(grids),
-        |scratch, p| grid_velocity_at::<R, L>(grids, &runs, p, rc2, scratch, isa),
+        |scratch, p| grid_velocity_at::<R, L, false>(grids, &runs, p, rc2, scratch, isa),
     );
 }
 
@@ -1513,7 +1533,7 @@ mod tests {
         let runs = whole_grids(grids);
         points
             .iter()
-            .map(|&p| grid_velocity_at::<R, L>(grids, &runs, p, 1e-4, &mut scratch, isa))
+            .map(|&p| grid_velocity_at::<R, L, false>(grids, &runs, p, 1e-4, &mut scratch, isa))
             .collect()
     }
 

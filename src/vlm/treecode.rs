@@ -59,14 +59,26 @@ const TARGET_LEAF: usize = 32;
 /// Most edge slots in a leaf patch of the source tree (a slot holds up to two segments), unless
 /// the patch is one row narrower than two lanes.
 const LEAF_SLOTS: usize = 32;
+/// Columns of a patch are split at multiples of this many.
+const COLUMN_BAND: usize = 8;
 /// A far box with fewer segments than this is summed directly (cheaper than its expansion).
 const FEWEST_EXPANDED: usize = 12;
-/// Below this many segment-target pairs the direct sum is used: the crossover measured at the
-/// default tolerance in single precision (`uvlm-fmu bench --treecode`, docs/performance.md). On
-/// rolled-up wakes the treecode breaks even near 5e5 pairs (1e3 segments) and is 3 times faster at
-/// 5e7 (1e4 segments); on the peer cases' narrow wakes with their large core (0.03 chord) it only
-/// breaks even near 1e7, where the core clearance keeps most of a short wake near.
-pub const CROSSOVER_PAIRS: f64 = 1.0e7;
+/// From this many segment-target pairs on the treecode is used whatever the sheets' shape
+/// (measured at the default tolerance in single precision, `uvlm-fmu bench --treecode`,
+/// docs/performance.md): on rolled-up wakes of 1e4 segments it is 3 times faster than the direct
+/// sum at 5e7 pairs, while on the AR 8 peer case's wake (1.1e7 pairs at its last step, 9 core
+/// clearances long with its 0.03 chord core) it was no faster.
+pub const CROSSOVER_PAIRS: f64 = 3.0e7;
+
+/// The crossover of sheets that extend over at least [`LONG_SHEETS_CLEARANCES`] core
+/// clearances, most of them then far from any target: the AR 4 peer case's wake from step 113 on
+/// (3.4e6 pairs, 15 clearances) ran 12 % faster with the tree. Shorter sheets stay direct below
+/// [`CROSSOVER_PAIRS`], where the clearance keeps most of them near.
+pub const CROSSOVER_PAIRS_LONG_SHEETS: f64 = 3.0e6;
+
+/// Extent (diagonal of the sheets' bounding box), in core clearances
+/// ([`TreeParameters::core_clearance`] core radii), from which sheets count as long.
+pub const LONG_SHEETS_CLEARANCES: f64 = 12.0;
 
 /// Fewest targets for the treecode under [`WakeSummation::Auto`]: building the source tree and
 /// its moments costs about as much as summing a few hundred targets directly (the control points
@@ -120,7 +132,7 @@ pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
     (
         1e-4,
         TreeParameters {
-            theta: 0.4,
+            theta: 0.35,
             order: 3,
             core_clearance: 60.0,
         },
@@ -163,8 +175,9 @@ pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
 /// `precision` (the solver passes [`UvlmConfig::summation_precision`] where single precision is
 /// safe), as `config` asks (its core radius, `wake_tolerance` and `wake_summation`): the treecode
 /// where the tolerance allows it and, for [`WakeSummation::Auto`], the problem has at least
-/// [`CROSSOVER_PAIRS`] segment-target pairs and [`FEWEST_TREE_TARGETS`] targets; else the direct
-/// kernel ([`add_grid_induced_velocity_in`]).
+/// [`FEWEST_TREE_TARGETS`] targets and [`CROSSOVER_PAIRS`] segment-target pairs
+/// ([`CROSSOVER_PAIRS_LONG_SHEETS`] for long sheets); else the direct kernel
+/// ([`add_grid_induced_velocity_in`]).
 ///
 /// # Panics
 /// If `points` and `out` differ in length (a programming error).
@@ -175,13 +188,11 @@ pub fn add_lattice_velocity(
     points: &[[f64; 3]],
     out: &mut [[f64; 3]],
 ) {
-    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
-    let large = (segments as f64) * (points.len() as f64) >= CROSSOVER_PAIRS
-        && points.len() >= FEWEST_TREE_TARGETS;
     let tree = match config.wake_summation {
         WakeSummation::Direct => None,
-        WakeSummation::Auto if !large => None,
-        _ => TreeParameters::for_tolerance(config.wake_tolerance),
+        WakeSummation::Auto => TreeParameters::for_tolerance(config.wake_tolerance)
+            .filter(|parameters| pays(grids, points.len(), config.core_radius_m, parameters)),
+        WakeSummation::Tree => TreeParameters::for_tolerance(config.wake_tolerance),
     };
     match tree {
         None => add_grid_induced_velocity_in(precision, grids, points, config.core_radius_m, out),
@@ -196,6 +207,35 @@ pub fn add_lattice_velocity(
             );
         }
     }
+}
+
+/// Whether the treecode with `parameters` pays for `targets` points against `grids` with the core
+/// radius `core_radius_m` (m), by the crossovers measured.
+fn pays(
+    grids: &[VortexGrid],
+    targets: usize,
+    core_radius_m: f64,
+    parameters: &TreeParameters,
+) -> bool {
+    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
+    let pairs = segments as f64 * targets as f64;
+    if targets < FEWEST_TREE_TARGETS || pairs < CROSSOVER_PAIRS_LONG_SHEETS {
+        return false;
+    }
+    if pairs >= CROSSOVER_PAIRS {
+        return true;
+    }
+    let (lo, hi) = grids.iter().map(VortexGrid::node_bounds).fold(
+        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+        |(lo, hi), (a, b)| {
+            (
+                std::array::from_fn(|d| lo[d].min(a[d])),
+                std::array::from_fn(|d| hi[d].max(b[d])),
+            )
+        },
+    );
+    let clearance_m = parameters.core_clearance * core_radius_m;
+    norm(sub(hi, lo)) >= LONG_SHEETS_CLEARANCES * clearance_m
 }
 
 /// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, by the
@@ -567,7 +607,7 @@ struct Patch {
 impl Patch {
     /// Whether the columns can be halved at a whole lane, leaving at least a lane on each side.
     fn splits_columns(&self) -> bool {
-        self.cols.len() >= 2 * SINGLE_LANES
+        self.cols.len() >= 2 * COLUMN_BAND
     }
 
     /// The patch's slots as runs: one for full-width rows, else one per row.
@@ -616,7 +656,7 @@ impl Patch {
             )
         } else {
             // Whole lanes on the first side, at least one lane on the second.
-            let lane_col = cols.start + cols.len() / 2 / SINGLE_LANES * SINGLE_LANES;
+            let lane_col = cols.start + cols.len() / 2 / COLUMN_BAND * COLUMN_BAND;
             (
                 part(rows.clone(), cols.start..lane_col),
                 part(rows, lane_col..cols.end),
