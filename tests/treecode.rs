@@ -5,23 +5,28 @@
 use uvlm_fmu::analysis::case::AeroelasticCase;
 use uvlm_fmu::benchmark::cases::{PeerCase, Wake};
 use uvlm_fmu::benchmark::wake_sum::{
-    direct_velocity, relative_error, rolled_up_wake_of_size, tree_velocity,
+    direct_velocity, mirrored_rolled_up_wake, relative_error, rolled_up_wake_of_size, tree_velocity,
 };
+use uvlm_fmu::vlm::kernel::VortexGrid;
 use uvlm_fmu::vlm::{ShapeBasis, Spacing, UnsteadySolver, UvlmConfig, WakeModel, WakeSummation};
 
 const TOLERANCES: [f64; 6] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8];
 
 fn assert_within_tolerances(segments: usize) -> Vec<f64> {
     let (grid, points) = rolled_up_wake_of_size(segments);
-    let direct = direct_velocity(&grid, &points);
+    assert_grids_within_tolerances(std::slice::from_ref(&grid), &points)
+}
+
+fn assert_grids_within_tolerances(grids: &[VortexGrid], points: &[[f64; 3]]) -> Vec<f64> {
+    let direct = direct_velocity(grids, points);
+    let segments: usize = grids.iter().map(|g| g.segments().len()).sum();
     TOLERANCES
         .iter()
         .map(|&tolerance| {
-            let error = relative_error(&direct, &tree_velocity(&grid, &points, tolerance));
+            let error = relative_error(&direct, &tree_velocity(grids, points, tolerance));
             assert!(
                 error <= tolerance,
-                "{} segments, tolerance {tolerance:e}: max error / max speed = {error:e}",
-                grid.segments().len()
+                "{segments} segments, tolerance {tolerance:e}: max error / max speed = {error:e}",
             );
             error
         })
@@ -43,6 +48,15 @@ fn velocity_at_every_node_of_a_ten_thousand_segment_wake_is_within_tolerance() {
 }
 
 #[test]
+fn velocity_at_every_node_of_a_mirrored_wake_is_within_tolerance() {
+    // As the solver holds a mirrored wing's wake: the half sheet and its image, which meet at the
+    // root (the peer cases' AR 4 wake at its last step: 200 rows, 8 rings per semispan).
+    let (grids, points) = mirrored_rolled_up_wake(200, 8);
+    let errors = assert_grids_within_tolerances(&grids, &points);
+    assert!(errors[0] > 1e-6, "the tree approximates: {errors:?}");
+}
+
+#[test]
 fn same_input_gives_the_same_bits_on_one_thread_and_on_all() {
     let (grid, points) = rolled_up_wake_of_size(10_000);
     let run = |threads: usize| {
@@ -50,7 +64,7 @@ fn same_input_gives_the_same_bits_on_one_thread_and_on_all() {
             .num_threads(threads)
             .build()
             .expect("pool")
-            .install(|| tree_velocity(&grid, &points, 1e-4))
+            .install(|| tree_velocity(std::slice::from_ref(&grid), &points, 1e-4))
     };
     let once = run(2);
     let bits = |v: &[[f64; 3]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -52,16 +52,36 @@ pub fn rolled_up_wake(rows: usize, spanwise: usize) -> (VortexGrid, Vec<[f64; 3]
         .flat_map(|i| (0..=spanwise).map(move |j| node(i, j)))
         .collect();
     let gamma: Vec<f64> = (0..rows)
-        .flat_map(|i| {
-            (0..spanwise).map(move |j| {
-                let eta = -1.0 + (2.0 * j as f64 + 1.0) / spanwise as f64;
-                let phase = 2.0 * std::f64::consts::PI * i as f64 / 40.0;
-                (1.0 - eta * eta).sqrt() * (1.0 + 0.3 * phase.sin())
-            })
-        })
+        .flat_map(|i| (0..spanwise).map(move |j| ring_circulation(spanwise, i, j)))
         .collect();
     let grid = VortexGrid::from_rings(&nodes, rows + 1, spanwise, &gamma, false);
     (grid, nodes)
+}
+
+/// Circulation (m^2/s) of ring (i, j) of [`rolled_up_wake`] with `spanwise` rings across:
+/// elliptic across the span, oscillating with the row's age.
+fn ring_circulation(spanwise: usize, i: usize, j: usize) -> f64 {
+    let eta = -1.0 + (2.0 * j as f64 + 1.0) / spanwise as f64;
+    let phase = 2.0 * std::f64::consts::PI * i as f64 / 40.0;
+    (1.0 - eta * eta).sqrt() * (1.0 + 0.3 * phase.sin())
+}
+
+/// The semispan half (y >= 0) of [`rolled_up_wake`]`(rows, 2 semispan)` as the solver holds a
+/// mirrored wing's wake: the half sheet, continued across the root, and its mirror image (two
+/// grids), with the half's nodes as the target points.
+pub fn mirrored_rolled_up_wake(rows: usize, semispan: usize) -> ([VortexGrid; 2], Vec<[f64; 3]>) {
+    let spanwise = 2 * semispan;
+    let (_, nodes) = rolled_up_wake(rows, spanwise);
+    let half: Vec<[f64; 3]> = (0..=rows)
+        .flat_map(|i| (semispan..=spanwise).map(move |j| i * (spanwise + 1) + j))
+        .map(|k| nodes[k])
+        .collect();
+    let gamma: Vec<f64> = (0..rows)
+        .flat_map(|i| (semispan..spanwise).map(move |j| ring_circulation(spanwise, i, j)))
+        .collect();
+    let grid = VortexGrid::from_rings(&half, rows + 1, semispan, &gamma, true);
+    let image = grid.mirror_image();
+    ([grid, image], half)
 }
 
 /// A rolled-up wake of about `segments` segments (128 rings across, or fewer for small wakes).
@@ -90,9 +110,9 @@ pub fn relative_error(direct: &[[f64; 3]], tree: &[[f64; 3]]) -> f64 {
 }
 
 /// The direct velocity at the wake's nodes (m/s).
-pub fn direct_velocity(grid: &VortexGrid, points: &[[f64; 3]]) -> Vec<[f64; 3]> {
+pub fn direct_velocity(grids: &[VortexGrid], points: &[[f64; 3]]) -> Vec<[f64; 3]> {
     let mut v = vec![[0.0; 3]; points.len()];
-    add_grid_induced_velocity(std::slice::from_ref(grid), points, CORE_RADIUS_M, &mut v);
+    add_grid_induced_velocity(grids, points, CORE_RADIUS_M, &mut v);
     v
 }
 
@@ -100,7 +120,7 @@ pub fn direct_velocity(grid: &VortexGrid, points: &[[f64; 3]]) -> Vec<[f64; 3]> 
 ///
 /// # Panics
 /// If the tolerance is tighter than the treecode serves (a programming error of the caller).
-pub fn tree_velocity(grid: &VortexGrid, points: &[[f64; 3]], tolerance: f64) -> Vec<[f64; 3]> {
+pub fn tree_velocity(grids: &[VortexGrid], points: &[[f64; 3]], tolerance: f64) -> Vec<[f64; 3]> {
     let parameters = TreeParameters::for_tolerance(tolerance).expect("a tolerance the tree serves");
     // The precision a free wake with this tolerance sums in (UvlmConfig::summation_precision).
     let precision = if tolerance >= SINGLE_PRECISION_TOLERANCE {
@@ -109,14 +129,7 @@ pub fn tree_velocity(grid: &VortexGrid, points: &[[f64; 3]], tolerance: f64) -> 
         Precision::Double
     };
     let mut v = vec![[0.0; 3]; points.len()];
-    add_tree_induced_velocity(
-        precision,
-        std::slice::from_ref(grid),
-        points,
-        CORE_RADIUS_M,
-        parameters,
-        &mut v,
-    );
+    add_tree_induced_velocity(precision, grids, points, CORE_RADIUS_M, parameters, &mut v);
     v
 }
 
@@ -153,11 +166,13 @@ fn timed<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn accuracy(segments: usize, tolerances: &[f64]) -> Vec<WakeSumRow> {
     let (grid, points) = rolled_up_wake_of_size(segments);
     let segments = grid.segments().len();
-    let (direct_s, direct) = timed(1, || direct_velocity(&grid, &points));
+    let (direct_s, direct) = timed(1, || direct_velocity(std::slice::from_ref(&grid), &points));
     tolerances
         .iter()
         .map(|&tolerance| {
-            let (tree_s, tree) = timed(1, || tree_velocity(&grid, &points, tolerance));
+            let (tree_s, tree) = timed(1, || {
+                tree_velocity(std::slice::from_ref(&grid), &points, tolerance)
+            });
             WakeSumRow {
                 segments,
                 points: points.len(),
@@ -183,9 +198,13 @@ pub fn cost_growth(
         .map(|&size| {
             let (grid, points) = rolled_up_wake_of_size(size);
             let segments = grid.segments().len();
-            let (tree_s, tree) = timed(repeats, || tree_velocity(&grid, &points, tolerance));
+            let (tree_s, tree) = timed(repeats, || {
+                tree_velocity(std::slice::from_ref(&grid), &points, tolerance)
+            });
             let (direct_s, error) = if segments <= direct_limit {
-                let (t, direct) = timed(repeats, || direct_velocity(&grid, &points));
+                let (t, direct) = timed(repeats, || {
+                    direct_velocity(std::slice::from_ref(&grid), &points)
+                });
                 (Some(t), relative_error(&direct, &tree))
             } else {
                 (None, f64::NAN)

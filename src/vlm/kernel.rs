@@ -986,15 +986,17 @@ unsafe fn accumulate_lane<R: Real, const L: usize, const MASKED: bool>(
 }
 
 /// Add to `acc` the two edges of the lane of slots `k..k + L` of `grid`, whose node vectors are
-/// at scratch entries `at..` ([`accumulate_lane`]).
+/// at scratch entries `at..` and, for the nodes a row on, `at + across..` ([`accumulate_lane`]).
 ///
 /// # Safety
-/// As [`accumulate_lane`] with offsets 1 and `grid.cols`.
+/// As [`accumulate_lane`] with offsets 1 and `across`.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 unsafe fn accumulate_slots<R: Real, const L: usize, const MASKED: bool>(
     v: &NodeVectors<R>,
     grid: &VortexGrid,
     at: usize,
+    across: usize,
     k: usize,
     run: &std::ops::Range<usize>,
     rc2: R,
@@ -1005,7 +1007,7 @@ unsafe fn accumulate_slots<R: Real, const L: usize, const MASKED: bool>(
     unsafe {
         accumulate_lane::<R, L, MASKED>(v, at, 1, along_gamma, along_length2, k, run, rc2, acc);
         let (g, s) = (across_gamma, across_length2);
-        accumulate_lane::<R, L, MASKED>(v, at, grid.cols, g, s, k, run, rc2, acc);
+        accumulate_lane::<R, L, MASKED>(v, at, across, g, s, k, run, rc2, acc);
     }
 }
 
@@ -1053,6 +1055,18 @@ pub(super) fn grid_velocity_at_portable<R: Real, const L: usize, const PARTIAL_L
             "a run of whole lanes"
         );
         let (mut first, end) = (slots.start / L * L, slots.end.div_ceil(L) * L);
+        if PARTIAL_LANES && end - first + L < lead {
+            let velocity = short_run_lanes::<R, L>(v, grid, first..end, slots, target, rc2);
+            for d in 0..3 {
+                for l in 0..L {
+                    acc[d][l] += velocity[d][l];
+                }
+            }
+            if R::FLUSH_EACH_BLOCK {
+                carry_lanes(&mut acc, &mut total);
+            }
+            continue;
+        }
         while first < end {
             let n = (end - first).min(BLOCK_EDGES);
             // The bounds of every access of this block, checked once: nodes up to
@@ -1077,10 +1091,11 @@ pub(super) fn grid_velocity_at_portable<R: Real, const L: usize, const PARTIAL_L
                 // at + cols + L <= n + lead and k + L <= first + n (asserted).
                 unsafe {
                     v.fill_lanes::<L>(grid, k + lead, lead + at, target);
+                    let c = grid.cols;
                     if partial {
-                        accumulate_slots::<R, L, true>(v, grid, at, k, slots, rc2, &mut acc);
+                        accumulate_slots::<R, L, true>(v, grid, at, c, k, slots, rc2, &mut acc);
                     } else {
-                        accumulate_slots::<R, L, false>(v, grid, at, k, slots, rc2, &mut acc);
+                        accumulate_slots::<R, L, false>(v, grid, at, c, k, slots, rc2, &mut acc);
                     }
                 }
             }
@@ -1093,6 +1108,51 @@ pub(super) fn grid_velocity_at_portable<R: Real, const L: usize, const PARTIAL_L
     carry_lanes(&mut acc, &mut total);
     let sum = |lanes: &[f64; L]| INV_FOUR_PI * lanes.iter().sum::<f64>();
     [sum(&total[0]), sum(&total[1]), sum(&total[2])]
+}
+
+/// The lane sums (without 1 / (4 pi)) of the edge slots `lanes` (whole lanes) of `grid` within
+/// `run`, for a run shorter than the grid's node lead: the vectors to the run's own nodes (one
+/// lane further, for the last edge along the row) and to the nodes one row on, instead of every
+/// node up to a row ahead (a short run of a wide sheet, as the treecode's near fields have).
+#[inline(always)]
+fn short_run_lanes<R: Real, const L: usize>(
+    v: &mut NodeVectors<R>,
+    grid: &VortexGrid,
+    lanes: std::ops::Range<usize>,
+    run: &std::ops::Range<usize>,
+    target: R::Target,
+    rc2: R,
+) -> [[R; L]; 3] {
+    let (first, n) = (lanes.start, lanes.len());
+    // Scratch entries 0..across hold nodes first.., entries across.. the nodes a row on.
+    let across = n + L;
+    assert!(
+        grid.holds(first + grid.cols + n, first + n)
+            && grid.holds(first + across, first + n)
+            && v.holds(across + n)
+            && n.is_multiple_of(L),
+        "short run within its arrays"
+    );
+    let mut acc = [[R::ZERO; L]; 3];
+    // SAFETY: every node index is below first + max(across, cols + n), every scratch entry below
+    // across + n, every slot below first + n (asserted).
+    unsafe {
+        for at in (0..across).step_by(L) {
+            v.fill_lanes::<L>(grid, first + at, at, target);
+        }
+        for at in (0..n).step_by(L) {
+            v.fill_lanes::<L>(grid, first + grid.cols + at, across + at, target);
+        }
+        for at in (0..n).step_by(L) {
+            let k = first + at;
+            if k < run.start || k + L > run.end {
+                accumulate_slots::<R, L, true>(v, grid, at, across, k, run, rc2, &mut acc);
+            } else {
+                accumulate_slots::<R, L, false>(v, grid, at, across, k, run, rc2, &mut acc);
+            }
+        }
+    }
+    acc
 }
 
 /// Add the lane sums `acc` into `total` and clear them. For `f64` without per-block carries this
