@@ -1167,44 +1167,37 @@ fn carry_lanes<R: Real, const L: usize>(acc: &mut [[R; L]; 3], total: &mut [[f64
     }
 }
 
-/// The grid loop compiled for AVX2 and FMA.
-///
-/// # Safety
-/// The caller must have checked that the CPU supports AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn grid_velocity_at_avx2<R: Real, const L: usize, const PARTIAL_LANES: bool>(
-    grids: &[VortexGrid],
-    runs: &[SlotRun],
-    p: [f64; 3],
-    rc2: f64,
-    v: &mut NodeVectors<R>,
-) -> [f64; 3] {
-    grid_velocity_at_portable::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
+/// The grid loop compiled for the target features `$features` (which the caller must have
+/// checked the CPU has), as the function `$name`.
+macro_rules! grid_loop_for {
+    ($name:ident, $features:literal) => {
+        /// The grid loop compiled for the target features of its name.
+        ///
+        /// # Safety
+        /// The caller must have checked that the CPU has these features.
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        unsafe fn $name<R: Real, const L: usize, const PARTIAL_LANES: bool>(
+            v: &mut NodeVectors<R>,
+            grids: &[VortexGrid],
+            runs: &[SlotRun],
+            p: [f64; 3],
+            rc2: f64,
+        ) -> [f64; 3] {
+            grid_velocity_at_portable::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
+        }
+    };
 }
-
-/// The grid loop compiled for AVX-512.
-///
-/// # Safety
-/// The caller must have checked that the CPU supports AVX-512F, AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-unsafe fn grid_velocity_at_avx512<R: Real, const L: usize, const PARTIAL_LANES: bool>(
-    grids: &[VortexGrid],
-    runs: &[SlotRun],
-    p: [f64; 3],
-    rc2: f64,
-    v: &mut NodeVectors<R>,
-) -> [f64; 3] {
-    grid_velocity_at_portable::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
-}
+grid_loop_for!(grid_velocity_at_avx2, "avx2,fma");
+grid_loop_for!(grid_velocity_at_avx512, "avx512f,avx2,fma");
 
 /// Velocity (m/s) at `p` (m) from the edges of `runs` of `grids`, with the squared core radius
 /// `rc2` (m^2), on the widest instruction set (bit-identical on all): the treecode's near field.
+/// The node vectors go to the scratch `v`.
 pub(super) fn grid_runs_velocity_at<R: Real, const L: usize>(
+    p: [f64; 3],
     grids: &[VortexGrid],
     runs: &[SlotRun],
-    p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
 ) -> [f64; 3] {
@@ -1227,12 +1220,12 @@ fn grid_velocity_at<R: Real, const L: usize, const PARTIAL_LANES: bool>(
         // SAFETY: `Isa::detect` returns Avx2 only when the CPU has AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
         Isa::Avx2 => unsafe {
-            grid_velocity_at_avx2::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
+            grid_velocity_at_avx2::<R, L, PARTIAL_LANES>(v, grids, runs, p, rc2)
         },
         // SAFETY: `Isa::detect` returns Avx512 only when the CPU has AVX-512F, AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
         Isa::Avx512 => unsafe {
-            grid_velocity_at_avx512::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
+            grid_velocity_at_avx512::<R, L, PARTIAL_LANES>(v, grids, runs, p, rc2)
         },
     }
 }
@@ -1563,16 +1556,11 @@ mod tests {
                         let run = std::slice::from_ref(run);
                         let v = if single {
                             let mut scratch = NodeVectors::<f32>::for_grids(&grids);
-                            grid_runs_velocity_at::<f32, SINGLE_LANES>(
-                                &grids,
-                                run,
-                                p,
-                                1e-6,
-                                &mut scratch,
-                            )
+                            let sum = grid_runs_velocity_at::<f32, SINGLE_LANES>;
+                            sum(p, &grids, run, 1e-6, &mut scratch)
                         } else {
                             let mut scratch = NodeVectors::<f64>::for_grids(&grids);
-                            grid_runs_velocity_at::<f64, LANES>(&grids, run, p, 1e-6, &mut scratch)
+                            grid_runs_velocity_at::<f64, LANES>(p, &grids, run, 1e-6, &mut scratch)
                         };
                         std::array::from_fn(|d| sum[d] + v[d])
                     })

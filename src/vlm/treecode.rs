@@ -1021,7 +1021,7 @@ impl Field<'_> {
         let members = &targets.order[node.begin..node.end];
         for (o, &k) in out.iter_mut().zip(members) {
             let p = targets.positions[k];
-            *o = grid_runs_velocity_at::<R, L>(self.grids, runs, p, rc2, nodes);
+            *o = grid_runs_velocity_at::<R, L>(p, self.grids, runs, rc2, nodes);
         }
 
         for (chunk, out) in members.chunks(L).zip(out.chunks_mut(L)) {
