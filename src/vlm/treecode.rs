@@ -112,7 +112,9 @@ impl TreeParameters {
 }
 
 /// (tightest tolerance served, parameters), loosest first, measured on rolled-up wakes with a
-/// core of 0.03 chord (`uvlm-fmu bench --treecode`, docs/performance.md). Two errors: the
+/// core of 0.03 chord (`uvlm-fmu bench --treecode`, docs/performance.md) and on the same wake
+/// mirrored as the solver holds it (where theta 0.4 at 1e-4 reached 1.3e-4 at the root with a
+/// core four times larger; 0.35 stays under 5.5e-5). Two errors: the
 /// truncation of the expansion, about theta^(p + 1) of a far box's velocity; and the core,
 /// which the expansion leaves out. The segment law's core acts along each segment's whole line
 /// (the velocity is scaled by d^2 / (d^2 + r_c^2) of the distance d to the line), so a box far
