@@ -536,18 +536,6 @@ impl VortexGrid {
         set
     }
 
-    /// Lower and upper corners (m) of the box bounding the nodes.
-    pub(super) fn node_bounds(&self) -> ([f64; 3], [f64; 3]) {
-        let n = self.rows * self.cols;
-        let range = |w: &[f64]| {
-            (w[..n].iter()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
-                (lo.min(x), hi.max(x))
-            })
-        };
-        let [x, y, z] = [&self.x, &self.y, &self.z].map(|w| range(w));
-        ([x.0, y.0, z.0], [x.1, y.1, z.1])
-    }
-
     /// Node (i, j) (m).
     pub(super) fn node(&self, i: usize, j: usize) -> [f64; 3] {
         let k = i * self.cols + j;

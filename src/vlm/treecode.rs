@@ -227,15 +227,10 @@ fn pays(
     if pairs >= CROSSOVER_PAIRS {
         return true;
     }
-    let (lo, hi) = grids.iter().map(VortexGrid::node_bounds).fold(
-        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-        |(lo, hi), (a, b)| {
-            (
-                std::array::from_fn(|d| lo[d].min(a[d])),
-                std::array::from_fn(|d| hi[d].max(b[d])),
-            )
-        },
-    );
+    let nodes = grids.iter().flat_map(|grid| {
+        (0..grid.rows()).flat_map(move |i| (0..grid.cols()).map(move |j| grid.node(i, j)))
+    });
+    let (lo, hi) = bounds(nodes);
     let clearance_m = parameters.core_clearance * core_radius_m;
     norm(sub(hi, lo)) >= LONG_SHEETS_CLEARANCES * clearance_m
 }
@@ -613,20 +608,19 @@ impl Patch {
     }
 
     /// The patch's slots as runs: one for full-width rows, else one per row.
-    fn runs(&self, grid: &VortexGrid) -> Vec<SlotRun> {
-        let slot = |i: usize, j: usize| i * grid.cols() + j;
-        let run = |slots| SlotRun {
-            grid: self.grid,
-            slots,
-        };
-        if self.cols == (0..grid.cols()) {
-            vec![run(slot(self.rows.start, 0)..slot(self.rows.end, 0))]
+    fn runs(&self, grid: &VortexGrid) -> impl Iterator<Item = SlotRun> + '_ {
+        let cols = grid.cols();
+        let rows_per_run = if self.cols == (0..cols) {
+            self.rows.len().max(1)
         } else {
-            let cols = self.cols.clone();
-            (self.rows.clone())
-                .map(|i| run(slot(i, cols.start)..slot(i, cols.end)))
-                .collect()
-        }
+            1
+        };
+        (self.rows.clone())
+            .step_by(rows_per_run)
+            .map(move |i| SlotRun {
+                grid: self.grid,
+                slots: i * cols + self.cols.start..(i + rows_per_run - 1) * cols + self.cols.end,
+            })
     }
 
     /// The two halves of this patch, split across its longer side (measured through its
@@ -975,20 +969,13 @@ impl<R: Real> LeafScratch<R> {
 /// runs fill more of the grid kernel's lanes).
 fn merge_runs(runs: &mut Vec<SlotRun>) {
     runs.sort_unstable_by_key(|run| (run.grid, run.slots.start));
-    let mut merged = 0;
-    for k in 0..runs.len() {
-        if merged > 0 {
-            let (done, rest) = runs.split_at_mut(k);
-            let last = &mut done[merged - 1];
-            if last.grid == rest[0].grid && last.slots.end == rest[0].slots.start {
-                last.slots.end = rest[0].slots.end;
-                continue;
-            }
+    runs.dedup_by(|next, kept| {
+        let meet = kept.grid == next.grid && kept.slots.end == next.slots.start;
+        if meet {
+            kept.slots.end = next.slots.end;
         }
-        runs.swap(merged, k);
-        merged += 1;
-    }
-    runs.truncate(merged);
+        meet
+    });
 }
 
 impl Field<'_> {
