@@ -166,13 +166,12 @@ fn timed<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn accuracy(segments: usize, tolerances: &[f64]) -> Vec<WakeSumRow> {
     let (grid, points) = rolled_up_wake_of_size(segments);
     let segments = grid.segments().len();
-    let (direct_s, direct) = timed(1, || direct_velocity(std::slice::from_ref(&grid), &points));
+    let grids = [grid];
+    let (direct_s, direct) = timed(1, || direct_velocity(&grids, &points));
     tolerances
         .iter()
         .map(|&tolerance| {
-            let (tree_s, tree) = timed(1, || {
-                tree_velocity(std::slice::from_ref(&grid), &points, tolerance)
-            });
+            let (tree_s, tree) = timed(1, || tree_velocity(&grids, &points, tolerance));
             WakeSumRow {
                 segments,
                 points: points.len(),
@@ -198,13 +197,10 @@ pub fn cost_growth(
         .map(|&size| {
             let (grid, points) = rolled_up_wake_of_size(size);
             let segments = grid.segments().len();
-            let (tree_s, tree) = timed(repeats, || {
-                tree_velocity(std::slice::from_ref(&grid), &points, tolerance)
-            });
+            let grids = [grid];
+            let (tree_s, tree) = timed(repeats, || tree_velocity(&grids, &points, tolerance));
             let (direct_s, error) = if segments <= direct_limit {
-                let (t, direct) = timed(repeats, || {
-                    direct_velocity(std::slice::from_ref(&grid), &points)
-                });
+                let (t, direct) = timed(repeats, || direct_velocity(&grids, &points));
                 (Some(t), relative_error(&direct, &tree))
             } else {
                 (None, f64::NAN)
