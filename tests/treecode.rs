@@ -5,7 +5,8 @@
 use uvlm_fmu::analysis::case::AeroelasticCase;
 use uvlm_fmu::benchmark::cases::{PeerCase, Wake};
 use uvlm_fmu::benchmark::wake_sum::{
-    direct_velocity, mirrored_rolled_up_wake, relative_error, rolled_up_wake_of_size, tree_velocity,
+    direct_velocity, mirrored_rolled_up_wake, opening_sweep, relative_error,
+    rolled_up_wake_of_size, tree_velocity, OPENING_SWEEP,
 };
 use uvlm_fmu::vlm::kernel::VortexGrid;
 use uvlm_fmu::vlm::{ShapeBasis, Spacing, UnsteadySolver, UvlmConfig, WakeModel, WakeSummation};
@@ -54,6 +55,27 @@ fn velocity_at_every_node_of_a_mirrored_wake_is_within_tolerance() {
     let (grids, points) = mirrored_rolled_up_wake(200, 8);
     let errors = assert_grids_within_tolerances(&grids, &points);
     assert!(errors[0] > 1e-6, "the tree approximates: {errors:?}");
+}
+
+#[test]
+fn the_opening_sweep_times_each_parameter_set_against_the_exact_sum() {
+    let rows = opening_sweep(60, 8, &OPENING_SWEEP, 1);
+    let (grids, _) = mirrored_rolled_up_wake(60, 8);
+    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
+    assert_eq!(rows.len(), OPENING_SWEEP.len());
+    for (row, parameters) in rows.iter().zip(OPENING_SWEEP) {
+        assert_eq!(row.parameters, parameters);
+        assert_eq!(row.segments, segments);
+        assert!(row.tree_s > 0.0 && row.direct_s > 0.0, "{row:?}");
+        assert!(row.relative_error > 0.0, "{row:?}");
+    }
+    // The first row is the default tolerance's and keeps it; the widest opening with no
+    // clearance approximates an order of magnitude more coarsely.
+    assert!(rows[0].relative_error <= 1e-4, "{:?}", rows[0]);
+    assert!(
+        rows[2].relative_error > 4.0 * rows[0].relative_error,
+        "{rows:?}"
+    );
 }
 
 #[test]

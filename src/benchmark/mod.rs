@@ -104,6 +104,11 @@ impl BenchRecord {
             log_log_slope: None,
         }
     }
+
+    /// Whether the record belongs to the treecode's table (a tolerance or a wake size).
+    fn is_treecode(&self) -> bool {
+        self.tolerance.is_some() || self.segments.is_some()
+    }
 }
 
 /// What `run` measures.
@@ -219,8 +224,9 @@ const GROWTH_SIZES: [usize; 8] = [
     1_000, 2_000, 5_000, 10_000, 20_000, 50_000, 100_000, 200_000,
 ];
 
-/// The treecode rows: accuracy, cost growth (with fitted slopes and the plot), the 400-step
-/// free-wake run, the free peer cases against the direct sum, and the 2000-step run if asked.
+/// The treecode rows: accuracy, cost growth (with fitted slopes and the plot), opening
+/// parameters on the free peer cases' last wakes, the 400-step free-wake run, the free peer cases
+/// against the direct sum, and the 2000-step run if asked.
 fn treecode_records(
     options: &BenchOptions,
     treecode: &TreecodeOptions,
@@ -288,17 +294,45 @@ fn treecode_records(
         )
         .map_err(anyhow::Error::msg)?;
     }
+    let free_cases = || options.cases.iter().filter(|c| c.wake == Wake::Free);
+    for case in free_cases() {
+        for row in wake_sum::opening_sweep(
+            case.steps,
+            case.spanwise / 2,
+            &wake_sum::OPENING_SWEEP,
+            options.repeats,
+        ) {
+            let p = row.parameters;
+            let solver = format!(
+                "theta {}, p {}, clearance {}",
+                p.theta, p.order, p.core_clearance
+            );
+            progress(&format!(
+                "treecode opening on the last wake of {}, {solver}: tree {:.4} s, direct {:.4} s, \
+                 error {:.2e}",
+                case.name(),
+                row.tree_s,
+                row.direct_s,
+                row.relative_error
+            ));
+            records.push(BenchRecord {
+                segments: Some(row.segments),
+                relative_error: Some(row.relative_error),
+                direct_wall_s: Some(row.direct_s),
+                speedup: Some(row.direct_s / row.tree_s),
+                ..BenchRecord::new(
+                    format!("opening, last wake of {}", case.name()),
+                    &solver,
+                    row.tree_s,
+                )
+            });
+        }
+    }
     let mut runs = vec![(
         PeerCase::new(4.0, 4, 16, 400, Wake::Free),
         WakeSummation::Tree,
     )];
-    runs.extend(
-        options
-            .cases
-            .iter()
-            .filter(|c| c.wake == Wake::Free)
-            .map(|c| (*c, WakeSummation::Auto)),
-    );
+    runs.extend(free_cases().map(|c| (*c, WakeSummation::Auto)));
     for (case, summation) in runs {
         let c = wake_sum::compare_runs(&case, summation, DEFAULT_WAKE_TOLERANCE)?;
         progress(&format!(
@@ -415,7 +449,7 @@ pub fn format_table(records: &[BenchRecord]) -> String {
     };
     for r in records
         .iter()
-        .filter(|r| r.threads.is_none() && r.tolerance.is_none())
+        .filter(|r| r.threads.is_none() && !r.is_treecode())
     {
         out += &format!(
             "{:<14} {:<22} {:>6} {:>5} {:<10} {:>9.3} {:>9} {:>9} {:>9} {:>8}\n",
@@ -431,10 +465,10 @@ pub fn format_table(records: &[BenchRecord]) -> String {
             dash(r.cl_ratio_difference_percent, 2),
         );
     }
-    let treecode: Vec<&BenchRecord> = records.iter().filter(|r| r.tolerance.is_some()).collect();
+    let treecode: Vec<&BenchRecord> = records.iter().filter(|r| r.is_treecode()).collect();
     if !treecode.is_empty() {
         out += &format!(
-            "\n{:<40} {:<26} {:>8} {:>5} {:>9} {:>9} {:>9} {:>9} {:>8} {:>6}\n",
+            "\n{:<40} {:<30} {:>8} {:>5} {:>9} {:>9} {:>9} {:>9} {:>8} {:>6}\n",
             "treecode",
             "solver",
             "segments",
@@ -448,7 +482,7 @@ pub fn format_table(records: &[BenchRecord]) -> String {
         );
         for r in treecode {
             out += &format!(
-                "{:<40} {:<26} {:>8} {:>5} {:>9} {:>9} {:>9.3} {:>9} {:>8} {:>6}\n",
+                "{:<40} {:<30} {:>8} {:>5} {:>9} {:>9} {:>9.4} {:>9} {:>8} {:>6}\n",
                 r.case,
                 r.solver,
                 r.segments.map_or_else(|| "-".into(), |s| s.to_string()),
@@ -458,7 +492,7 @@ pub fn format_table(records: &[BenchRecord]) -> String {
                 r.relative_error
                     .map_or_else(|| "-".into(), |e| format!("{e:.2e}")),
                 r.wall_s,
-                dash(r.direct_wall_s, 3),
+                dash(r.direct_wall_s, 4),
                 dash(r.speedup, 1),
                 dash(r.log_log_slope, 2),
             );

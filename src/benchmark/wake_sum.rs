@@ -15,7 +15,8 @@ use serde::Serialize;
 
 use super::cases::{CaseResult, PeerCase};
 use crate::vlm::kernel::{
-    add_grid_induced_velocity, Precision, VortexGrid, SINGLE_PRECISION_TOLERANCE,
+    add_grid_induced_velocity, add_grid_induced_velocity_in, Precision, VortexGrid,
+    SINGLE_PRECISION_TOLERANCE,
 };
 use crate::vlm::treecode::{add_tree_induced_velocity, TreeParameters};
 use crate::vlm::WakeSummation;
@@ -210,6 +211,97 @@ pub fn cost_growth(
                 points: points.len(),
                 tolerance,
                 relative_error: error,
+                direct_s,
+                tree_s,
+            }
+        })
+        .collect()
+}
+
+/// Opening parameters timed on the peer cases' last wakes ([`opening_sweep`]): the default
+/// tolerance's row of [`crate::vlm::treecode::TOLERANCE_TABLE`], then with no core clearance at
+/// all (what the tree could give if its far field kept the core) at wider angles and higher orders.
+pub const OPENING_SWEEP: [TreeParameters; 4] = [
+    TreeParameters {
+        theta: 0.35,
+        order: 3,
+        core_clearance: 60.0,
+    },
+    TreeParameters {
+        theta: 0.35,
+        order: 3,
+        core_clearance: 0.0,
+    },
+    TreeParameters {
+        theta: 0.5,
+        order: 3,
+        core_clearance: 0.0,
+    },
+    TreeParameters {
+        theta: 0.5,
+        order: 4,
+        core_clearance: 0.0,
+    },
+];
+
+/// The treecode with explicit parameters against the direct sum in single precision (the
+/// solver's for free wakes) on one mirrored wake.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OpeningRow {
+    /// Opening angle, order and core clearance of the tree.
+    pub parameters: TreeParameters,
+    /// Segments of the wake, mirror image included.
+    pub segments: usize,
+    /// max |v_tree - v_exact| / max |v_exact|, against the double-precision direct sum.
+    pub relative_error: f64,
+    /// Median wall time of the single-precision direct sum (s).
+    pub direct_s: f64,
+    /// Median wall time of the treecode, trees and moments included (s).
+    pub tree_s: f64,
+}
+
+/// Each of `parameters` on [`mirrored_rolled_up_wake`]`(rows, semispan)`, the wake of a free
+/// peer case's last step in nodes and segments (the synthetic sheet is twice as long for its
+/// span as the AR 8 case's, which favours the tree): median of `repeats` timings each.
+pub fn opening_sweep(
+    rows: usize,
+    semispan: usize,
+    parameters: &[TreeParameters],
+    repeats: usize,
+) -> Vec<OpeningRow> {
+    let (grids, points) = mirrored_rolled_up_wake(rows, semispan);
+    let segments = grids.iter().map(VortexGrid::segment_count).sum();
+    let exact = direct_velocity(&grids, &points);
+    let single_sum = |tree: Option<TreeParameters>| {
+        let mut v = vec![[0.0; 3]; points.len()];
+        match tree {
+            None => add_grid_induced_velocity_in(
+                Precision::Single,
+                &grids,
+                &points,
+                CORE_RADIUS_M,
+                &mut v,
+            ),
+            Some(p) => add_tree_induced_velocity(
+                Precision::Single,
+                &grids,
+                &points,
+                CORE_RADIUS_M,
+                p,
+                &mut v,
+            ),
+        }
+        v
+    };
+    let (direct_s, _) = timed(repeats, || single_sum(None));
+    parameters
+        .iter()
+        .map(|&p| {
+            let (tree_s, tree) = timed(repeats, || single_sum(Some(p)));
+            OpeningRow {
+                parameters: p,
+                segments,
+                relative_error: relative_error(&exact, &tree),
                 direct_s,
                 tree_s,
             }

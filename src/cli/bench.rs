@@ -24,7 +24,8 @@ pub struct Args {
     #[arg(long)]
     peer_script: Option<PathBuf>,
     /// Also measure the treecode against the direct sum: accuracy per tolerance and cost growth
-    /// on rolled-up wakes, a 400-step free-wake run, the free peer cases (minutes).
+    /// on rolled-up wakes, opening parameters on the free peer cases' last wakes, a 400-step
+    /// free-wake run, the free peer cases (minutes).
     #[arg(long)]
     treecode: bool,
     /// With --treecode: also time the 2000-step AR 8, 8 x 32 free-wake run.
