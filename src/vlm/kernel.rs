@@ -290,31 +290,22 @@ pub fn add_induced_velocity(
     core_radius_m: f64,
     out: &mut [[f64; 3]],
 ) {
-    let (rc2, isa) = (core_radius_m * core_radius_m, Isa::detect());
-    accumulate(
-        points,
-        out,
-        true,
-        || (),
-        |_, p| velocity_at(segments, p, rc2, isa),
-    );
+    add_segment_velocity(segments, points, core_radius_m, true, out);
 }
 
-/// [`add_induced_velocity`] on the calling thread only (for single-core measurements).
-///
-/// # Panics
-/// If `points` and `out` differ in length (a programming error).
-pub fn add_induced_velocity_serial(
+/// [`add_induced_velocity`] on all cores (`parallel`) or on the calling thread only.
+fn add_segment_velocity(
     segments: &SegmentSet,
     points: &[[f64; 3]],
     core_radius_m: f64,
+    parallel: bool,
     out: &mut [[f64; 3]],
 ) {
     let (rc2, isa) = (core_radius_m * core_radius_m, Isa::detect());
     accumulate(
         points,
         out,
-        false,
+        parallel,
         || (),
         |_, p| velocity_at(segments, p, rc2, isa),
     );
@@ -1313,19 +1304,6 @@ fn points_per_task(points: usize) -> usize {
         .max(POINTS_PER_TASK)
 }
 
-/// [`add_grid_induced_velocity`] on the calling thread only.
-///
-/// # Panics
-/// If `points` and `out` differ in length (a programming error).
-pub fn add_grid_induced_velocity_serial(
-    grids: &[VortexGrid],
-    points: &[[f64; 3]],
-    core_radius_m: f64,
-    out: &mut [[f64; 3]],
-) {
-    accumulate_grids::<f64, LANES>(grids, points, core_radius_m, out, false);
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1355,7 +1333,7 @@ mod tests {
         s.push([1.0, 0.0, 0.0], [1.0, 0.0, 0.0], 1.0); // collapsed
         let pts = [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.5, 0.0, 0.1]];
         let mut out = [[0.0; 3]; 3];
-        add_induced_velocity_serial(&s, &pts, 0.1, &mut out);
+        add_segment_velocity(&s, &pts, 0.1, false, &mut out);
         assert_eq!(out[0], [0.0; 3]);
         assert_eq!(out[1], [0.0; 3]);
         assert!(out.iter().flatten().all(|v| v.is_finite()));
@@ -1376,7 +1354,7 @@ mod tests {
         let mut a = vec![[0.0; 3]; pts.len()];
         let mut b = vec![[0.0; 3]; pts.len()];
         add_induced_velocity(&s, &pts, 1e-3, &mut a);
-        add_induced_velocity_serial(&s, &pts, 1e-3, &mut b);
+        add_segment_velocity(&s, &pts, 1e-3, false, &mut b);
         assert_eq!(a, b);
         // A segment on the plane y = 0 and its image cancel.
         let mut m = SegmentSet::default();
