@@ -894,7 +894,7 @@ pub(super) fn edge_kernel<R: Real>(
     let l12 = l1 * l2;
     let r12 = r1[2].mul_add(r2[2], r1[1].mul_add(r2[1], r1[0] * r2[0]));
     let (numerator, denominator) = R::projection(l12, r12, c2);
-    let f = (l1 + l2) * numerator / (l12 * rc2.mul_add(length2, c2) * denominator + R::TINY);
+    let f = (l1 + l2) * numerator / (l12 * denominator).mul_add(rc2.mul_add(length2, c2), R::TINY);
     let f = if length2 > R::ZERO {
         f * gamma
     } else {

@@ -250,44 +250,41 @@ pub fn add_tree_induced_velocity(
     out: &mut [[f64; 3]],
 ) {
     assert_eq!(points.len(), out.len(), "one output per target point");
-    let sources = SourceTree::of_grids(grids);
-    if points.is_empty() || sources.segments.is_empty() {
+    if points.is_empty() {
         return;
     }
-    match precision {
-        Precision::Double => {
-            tree_sum::<f64, LANES>(grids, &sources, points, core_radius_m, parameters, out);
-        }
-        Precision::Single => {
-            let sum = tree_sum::<f32, SINGLE_LANES>;
-            sum(grids, &sources, points, core_radius_m, parameters, out);
-        }
-    }
-}
-
-/// The treecode in `R` with `L` target lanes.
-fn tree_sum<R: Real, const L: usize>(
-    grids: &[VortexGrid],
-    sources: &SourceTree,
-    points: &[[f64; 3]],
-    core_radius_m: f64,
-    parameters: TreeParameters,
-    out: &mut [[f64; 3]],
-) {
-    let targets = TargetTree::build(points.to_vec());
+    // The target tree is built on one thread while the other builds the sources and their
+    // moments: both builds are mostly serial, and they are independent.
     let terms = MultiIndices::new(parameters.order);
-    let moments = Moments::of(sources, &terms);
+    let ((sources, moments), targets) = rayon::join(
+        || {
+            let sources = SourceTree::of_grids(grids);
+            let moments = Moments::of(&sources, &terms);
+            (sources, moments)
+        },
+        || TargetTree::build(points.to_vec()),
+    );
+    if sources.segments.is_empty() {
+        return;
+    }
     let field = Field {
         grids,
-        sources,
+        sources: &sources,
         terms: &terms,
         moments: &moments,
         parameters,
         core_radius_m,
     };
+    match precision {
+        Precision::Double => tree_sum::<f64, LANES>(&field, &targets, out),
+        Precision::Single => tree_sum::<f32, SINGLE_LANES>(&field, &targets, out),
+    }
+}
 
+/// The treecode's sum over the leaves of `targets` in `R` with `L` target lanes.
+fn tree_sum<R: Real, const L: usize>(field: &Field, targets: &TargetTree, out: &mut [[f64; 3]]) {
     // Velocities in the target tree's order, leaf by leaf (each leaf one task).
-    let mut velocity = vec![[0.0; 3]; points.len()];
+    let mut velocity = vec![[0.0; 3]; targets.positions.len()];
     let mut pieces: Vec<(usize, &mut [[f64; 3]])> = Vec::with_capacity(targets.boxes.leaves.len());
     let mut rest: &mut [[f64; 3]] = &mut velocity;
     for &leaf in &targets.boxes.leaves {
@@ -297,11 +294,11 @@ fn tree_sum<R: Real, const L: usize>(
         rest = tail;
     }
     pieces.par_iter_mut().for_each_init(
-        || LeafScratch::<R>::for_grids(grids),
+        || LeafScratch::<R>::for_grids(field.grids),
         |scratch, (leaf, v)| {
             on_widest_instruction_set(
                 #[inline(always)]
-                || field.at_leaf::<R, L>(&targets, *leaf, scratch, v),
+                || field.at_leaf::<R, L>(targets, *leaf, scratch, v),
             );
         },
     );
