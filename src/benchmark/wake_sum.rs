@@ -261,8 +261,9 @@ pub struct OpeningRow {
 }
 
 /// Each of `parameters` on [`mirrored_rolled_up_wake`]`(rows, semispan)`, the wake of a free
-/// peer case's last step in nodes and segments (the synthetic sheet is twice as long for its
-/// span as the AR 8 case's, which favours the tree): median of `repeats` timings each.
+/// peer case's last step in nodes and segments: median of `repeats` timings each. For its span
+/// the synthetic sheet is twice as long as the AR 8 case's wake (which favours the tree) and
+/// half as long as the AR 4 case's.
 pub fn opening_sweep(
     rows: usize,
     semispan: usize,
