@@ -42,9 +42,9 @@ pub struct VortexGrid {
     pub(super) across_gamma: CacheAligned<f64>,
     /// Squared length (m^2) of the edge k -> k + cols, zero where it carries nothing.
     pub(super) across_length2: CacheAligned<f64>,
-    /// The four edge arrays above rounded to `f32`, for [`Precision::Single`].
+    /// The four edge arrays above rounded to `f32`, for [`super::Precision::Single`].
     pub(super) single: [CacheAligned<f32>; 4],
-    /// The node coordinates x, y, z split for [`Precision::Single`]: each as the pair (high,
+    /// The node coordinates x, y, z split for [`super::Precision::Single`]: each as the pair (high,
     /// low) of `f32` arrays whose sum holds the `f64` coordinate to about 1e-14 relative.
     pub(super) single_nodes: [SplitCoordinates; 3],
 }
@@ -74,6 +74,7 @@ impl SplitCoordinates {
 }
 
 /// `x` as (high, low) in `f32`: high is `x` rounded, low the rounded remainder.
+#[inline]
 pub(super) fn split_f32(x: f64) -> (f32, f32) {
     let high = x as f32;
     (high, (x - f64::from(high)) as f32)
@@ -154,6 +155,7 @@ impl VortexGrid {
 
     /// The edge arrays: along-row circulation and squared length, across-row circulation and
     /// squared length.
+    #[inline]
     pub(super) fn double_edges(&self) -> [&[f64]; 4] {
         [
             &self.along_gamma,
@@ -207,6 +209,7 @@ impl VortexGrid {
     }
 
     /// Whether nodes `0..nodes` and edge slots `0..slots` exist in every array.
+    #[inline]
     pub(super) fn holds(&self, nodes: usize, slots: usize) -> bool {
         [&self.x, &self.y, &self.z].iter().all(|w| w.len() >= nodes)
             && (self.single_nodes.iter()).all(|w| w.high.len() >= nodes && w.low.len() >= nodes)
@@ -268,6 +271,7 @@ impl VortexGrid {
 /// How far the node vectors run ahead of the edge slots in the fused loop: a whole row (an edge
 /// across rows reaches `cols` nodes ahead) in whole lanes plus two lanes, so that every edge reads
 /// node vectors stored at least a full iteration earlier (no store-forwarding stalls).
+#[inline]
 pub(super) fn node_lead(cols: usize) -> usize {
     cols.div_ceil(GRID_PAD) * GRID_PAD + 2 * GRID_PAD
 }

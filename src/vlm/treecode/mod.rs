@@ -1,0 +1,334 @@
+//! The Biot-Savart sum of a large wake in O(N log N): a Barnes-Hut treecode with Cartesian
+//! multipole moments of the vortex segments.
+//!
+//! The solver sums every step's Biot-Savart velocities through [`add_lattice_velocity`]: at the
+//! wake nodes (the free-wake convection), at the control points (the wake's normal wash) and at
+//! the bound legs' midpoints (the loads); small problems stay on the direct kernel.
+//!
+//! Sources (the vortex segments, mirror images included) keep the structure of their sheets:
+//! each [`VortexGrid`]'s edge slots are halved along the longer side (columns only at whole SIMD
+//! lanes) into patches of a few dozen segments, and the grids' subtrees are joined above them,
+//! in one pass in preorder without sorting. Each leaf keeps its patch as runs of consecutive
+//! slots, which is what the grid kernel sums. Targets
+//! go into a binary tree of boxes split at the median of the longest side, in leaves of a few
+//! dozen points. For every source box the moments of its vorticity about the box centre c are
+//! formed once,
+//!
+//! ```text
+//! M_n = sum over segments of Gamma (B - A) * integral over the segment of (c - y)^n dt,
+//! ```
+//!
+//! for every multi-index n = (nx, ny, nz) up to the order p (exactly: Gauss-Legendre along each
+//! segment in the leaves, the binomial shift of the children's moments above them). Far from the
+//! box, with a_n(R) the Taylor coefficients of 1/|R| at R = x - c,
+//!
+//! ```text
+//! v(x) = 1/(4 pi) sum_n g_n(R) x M_n,   (g_n)_j = (n_j + 1) a_{n + e_j}(R),
+//! ```
+//!
+//! the Taylor series of the segments' Biot-Savart law (without the core, which is negligible
+//! there, see [`TreeParameters::core_clearance`]); the a_n come from the recurrence |n| |R|^2 a_n +
+//! (2|n| - 1) sum_j R_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2e_j} = 0. Each target leaf walks the
+//! source tree once: a box whose radius, plus the leaf's, is at most `theta` times the distance
+//! between their centres is evaluated by its expansion at every target of the leaf (the targets
+//! in SIMD lanes); other boxes are opened, and leaves that are near are summed directly, by the
+//! exact regularized law of the direct sum itself: the grid kernel of [`super::kernel`] over the
+//! near leaves' slot runs (sorted and joined where they meet, so that a near field along a
+//! narrow sheet is one long run per grid). The error falls as theta^(p + 1); the
+//! order and theta come from the relative tolerance ([`TreeParameters::for_tolerance`], measured:
+//! the error is max |v_tree - v_direct| / max |v_direct| over all targets).
+//!
+//! Both sums run in the precision [`UvlmConfig::summation_precision`] asks: coordinates relative
+//! to a box centre are formed in `f64` and then rounded, so a single-precision sum loses nothing
+//! to the wake's distance from the origin.
+//!
+//! Deterministic: the trees are built in a fixed order (ties broken by index), every target leaf
+//! is one task with a fixed summation order, so the result has the same bits for the same input
+//! whatever the thread count.
+//!
+//! The parts: `boxes.rs` (boxes and the target tree), `sources.rs` (the source tree over the
+//! lattices' edge slots), `moments.rs` (the multipole moments and their shift), `field.rs` (the
+//! walk of the source tree from each target leaf, expansions and near runs) and this file (the
+//! tolerance table, the crossover and the entry points).
+
+mod boxes;
+mod field;
+mod moments;
+mod sources;
+#[cfg(test)]
+mod tests;
+
+use rayon::prelude::*;
+
+use super::config::{UvlmConfig, WakeSummation};
+use super::kernel::{
+    add_grid_induced_velocity_in, on_widest_instruction_set, Precision, Real, SegmentSet,
+    VortexGrid, LANES, SINGLE_LANES,
+};
+
+use boxes::{bounds, TargetTree};
+use field::{Field, LeafScratch};
+use moments::{Moments, MultiIndices};
+use sources::SourceTree;
+
+/// From this many segment-target pairs on the treecode is used whatever the sheets' shape
+/// (measured at the default tolerance in single precision, `uvlm-fmu bench --treecode`,
+/// docs/performance.md): on rolled-up wakes of 1e4 segments it is 3 times faster than the direct
+/// sum at 5e7 pairs, while on the AR 8 peer case's wake (1.1e7 pairs at its last step, 9 core
+/// clearances long with its 0.03 chord core) it was no faster.
+pub const CROSSOVER_PAIRS: f64 = 3.0e7;
+
+/// The crossover of sheets that extend over at least [`LONG_SHEETS_CLEARANCES`] core
+/// clearances, most of them then far from any target: the AR 4 peer case's wake from step 113 on
+/// (3.4e6 pairs, 15 clearances) ran 12 % faster with the tree. Shorter sheets stay direct below
+/// [`CROSSOVER_PAIRS`], where the clearance keeps most of them near.
+pub const CROSSOVER_PAIRS_LONG_SHEETS: f64 = 3.0e6;
+
+/// Extent (diagonal of the sheets' bounding box), in core clearances
+/// ([`TreeParameters::core_clearance`] core radii), from which sheets count as long.
+pub const LONG_SHEETS_CLEARANCES: f64 = 12.0;
+
+/// Fewest targets for the treecode under [`WakeSummation::Auto`]: building the source tree and
+/// its moments costs about as much as summing a few hundred targets directly (the control points
+/// and bound legs of a wing are summed directly).
+pub const FEWEST_TREE_TARGETS: usize = 1024;
+
+/// Opening angle and expansion order of the treecode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TreeParameters {
+    /// Largest ratio of the sum of a source box's and a target leaf's radii to the distance of
+    /// their centres for the box's expansion to be used.
+    pub theta: f64,
+    /// Highest total degree p of the multipole moments.
+    pub order: usize,
+    /// Smallest gap between a target leaf and a box taken by expansion, in core radii: the
+    /// expansion is of the singular law, from which the regularized one differs by about
+    /// (r_c / d)^2 at distance d.
+    pub core_clearance: f64,
+}
+
+impl TreeParameters {
+    /// Parameters that keep max |error| / max |v| under `tolerance` (relative), from the
+    /// accuracy measured on rolled-up wakes of 1e3 to 1e5 segments ([`TOLERANCE_TABLE`]);
+    /// `None` below the table's tightest tolerance, where only the direct sum is exact enough.
+    pub fn for_tolerance(tolerance: f64) -> Option<Self> {
+        TOLERANCE_TABLE
+            .iter()
+            .find(|(tightest, _)| tolerance >= *tightest)
+            .map(|&(_, parameters)| parameters)
+    }
+}
+
+/// (tightest tolerance served, parameters), loosest first, measured on rolled-up wakes with a
+/// core of 0.03 chord (`uvlm-fmu bench --treecode`, docs/performance.md) and on the same wake
+/// mirrored as the solver holds it (where theta 0.4 at 1e-4 reached 1.3e-4 at the root with a
+/// core four times larger; 0.35 stays under 5.5e-5). Two errors: the
+/// truncation of the expansion, about theta^(p + 1) of a far box's velocity; and the core,
+/// which the expansion leaves out. The segment law's core acts along each segment's whole line
+/// (the velocity is scaled by d^2 / (d^2 + r_c^2) of the distance d to the line), so a box far
+/// away is off by about r_c / distance of its velocity at targets near the extensions of its
+/// segments: the tighter tolerances keep boxes much farther away in core radii (with the 0.03
+/// chord core of the peer cases, so far that from 1e-6 on the treecode is no faster than the
+/// direct sum; with the 1e-4 chord core of most case files the clearance costs nothing).
+pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
+    (
+        1e-3,
+        TreeParameters {
+            theta: 0.5,
+            order: 3,
+            core_clearance: 30.0,
+        },
+    ),
+    (
+        1e-4,
+        TreeParameters {
+            theta: 0.35,
+            order: 3,
+            core_clearance: 60.0,
+        },
+    ),
+    (
+        1e-5,
+        TreeParameters {
+            theta: 0.4,
+            order: 5,
+            core_clearance: 200.0,
+        },
+    ),
+    (
+        1e-6,
+        TreeParameters {
+            theta: 0.4,
+            order: 6,
+            core_clearance: 1000.0,
+        },
+    ),
+    (
+        1e-7,
+        TreeParameters {
+            theta: 0.35,
+            order: 7,
+            core_clearance: 1500.0,
+        },
+    ),
+    (
+        1e-8,
+        TreeParameters {
+            theta: 0.35,
+            order: 7,
+            core_clearance: 3000.0,
+        },
+    ),
+];
+
+/// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, in
+/// `precision` (the solver passes [`UvlmConfig::summation_precision`] where single precision is
+/// safe), as `config` asks (its core radius, `wake_tolerance` and `wake_summation`): the treecode
+/// where the tolerance allows it and, for [`WakeSummation::Auto`], the problem has at least
+/// [`FEWEST_TREE_TARGETS`] targets and [`CROSSOVER_PAIRS`] segment-target pairs
+/// ([`CROSSOVER_PAIRS_LONG_SHEETS`] for long sheets); else the direct kernel
+/// ([`add_grid_induced_velocity_in`]).
+///
+/// # Panics
+/// If `points` and `out` differ in length (a programming error).
+pub fn add_lattice_velocity(
+    config: &UvlmConfig,
+    precision: Precision,
+    grids: &[VortexGrid],
+    points: &[[f64; 3]],
+    out: &mut [[f64; 3]],
+) {
+    let tree = match config.wake_summation {
+        WakeSummation::Direct => None,
+        WakeSummation::Auto => TreeParameters::for_tolerance(config.wake_tolerance)
+            .filter(|parameters| pays(grids, points.len(), config.core_radius_m, parameters)),
+        WakeSummation::Tree => TreeParameters::for_tolerance(config.wake_tolerance),
+    };
+    match tree {
+        None => add_grid_induced_velocity_in(precision, grids, points, config.core_radius_m, out),
+        Some(parameters) => {
+            add_tree_induced_velocity(
+                precision,
+                grids,
+                points,
+                config.core_radius_m,
+                parameters,
+                out,
+            );
+        }
+    }
+}
+
+/// Whether the treecode with `parameters` pays for `targets` points against `grids` with the core
+/// radius `core_radius_m` (m), by the crossovers measured.
+fn pays(
+    grids: &[VortexGrid],
+    targets: usize,
+    core_radius_m: f64,
+    parameters: &TreeParameters,
+) -> bool {
+    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
+    let pairs = segments as f64 * targets as f64;
+    if targets < FEWEST_TREE_TARGETS || pairs < CROSSOVER_PAIRS_LONG_SHEETS {
+        return false;
+    }
+    if pairs >= CROSSOVER_PAIRS {
+        return true;
+    }
+    let nodes = grids.iter().flat_map(|grid| {
+        (0..grid.rows()).flat_map(move |i| (0..grid.cols()).map(move |j| grid.node(i, j)))
+    });
+    let (lo, hi) = bounds(nodes);
+    let clearance_m = parameters.core_clearance * core_radius_m;
+    norm(sub(hi, lo)) >= LONG_SHEETS_CLEARANCES * clearance_m
+}
+
+/// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, by the
+/// treecode with `parameters` in `precision`, whatever the problem size. `core_radius_m` is the
+/// vortex core radius (m).
+///
+/// # Panics
+/// If `points` and `out` differ in length (a programming error).
+pub fn add_tree_induced_velocity(
+    precision: Precision,
+    grids: &[VortexGrid],
+    points: &[[f64; 3]],
+    core_radius_m: f64,
+    parameters: TreeParameters,
+    out: &mut [[f64; 3]],
+) {
+    assert_eq!(points.len(), out.len(), "one output per target point");
+    if points.is_empty() {
+        return;
+    }
+    // The target tree is built on one thread while the other builds the sources and their
+    // moments: both builds are mostly serial, and they are independent.
+    let terms = MultiIndices::new(parameters.order);
+    let ((sources, moments), targets) = rayon::join(
+        || {
+            let sources = SourceTree::of_grids(grids);
+            let moments = Moments::of(&sources, &terms);
+            (sources, moments)
+        },
+        || TargetTree::build(points.to_vec()),
+    );
+    if sources.segments.is_empty() {
+        return;
+    }
+    let field = Field {
+        grids,
+        sources: &sources,
+        terms: &terms,
+        moments: &moments,
+        parameters,
+        core_radius_m,
+    };
+    match precision {
+        Precision::Double => tree_sum::<f64, LANES>(&field, &targets, out),
+        Precision::Single => tree_sum::<f32, SINGLE_LANES>(&field, &targets, out),
+    }
+}
+
+/// The treecode's sum over the leaves of `targets` in `R` with `L` target lanes.
+fn tree_sum<R: Real, const L: usize>(field: &Field, targets: &TargetTree, out: &mut [[f64; 3]]) {
+    // Velocities in the target tree's order, leaf by leaf (each leaf one task).
+    let mut velocity = vec![[0.0; 3]; targets.positions.len()];
+    let mut pieces: Vec<(usize, &mut [[f64; 3]])> = Vec::with_capacity(targets.boxes.leaves.len());
+    let mut rest: &mut [[f64; 3]] = &mut velocity;
+    for &leaf in &targets.boxes.leaves {
+        let n = targets.boxes.nodes[leaf].len();
+        let (head, tail) = rest.split_at_mut(n);
+        pieces.push((leaf, head));
+        rest = tail;
+    }
+    pieces.par_iter_mut().for_each_init(
+        || LeafScratch::<R>::for_grids(field.grids),
+        |scratch, (leaf, v)| {
+            on_widest_instruction_set(
+                #[inline(always)]
+                || field.at_leaf::<R, L>(targets, *leaf, scratch, v),
+            );
+        },
+    );
+    for (k, v) in targets.order.iter().zip(&velocity) {
+        for d in 0..3 {
+            out[*k][d] += v[d];
+        }
+    }
+}
+
+/// Ends A and B of segment `k` (m).
+#[inline]
+pub(super) fn segment_ends(s: &SegmentSet, k: usize) -> ([f64; 3], [f64; 3]) {
+    ([s.ax[k], s.ay[k], s.az[k]], [s.bx[k], s.by[k], s.bz[k]])
+}
+
+#[inline]
+pub(super) fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+#[inline]
+pub(super) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
