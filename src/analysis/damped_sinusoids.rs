@@ -57,7 +57,7 @@ pub struct PencilOptions {
     /// The signal is decimated to at most this many samples before fitting (the fit's cost
     /// grows with the cube of it); keep at least ~8 samples per period of the fastest mode.
     pub max_samples: usize,
-    /// Find the poles from the first differences y[k + 1] - y[k] instead of the centred signal:
+    /// Find the poles from the first differences `y[k + 1] - y[k]` instead of the centred signal:
     /// the same poles, each mode scaled by |z - 1|, without the constant. For stability fits of
     /// runs that settle towards a static equilibrium: in the centred signal a slow settling
     /// drift needs a real pole next to the constant's pole at z = 1, a nearly defective pair

@@ -7,7 +7,7 @@
 //! circulations) of a sheet of 64 x 32 vortex rings, rolled and wavy, evaluated at the nodes of
 //! a second, displaced sheet. Both paths get the same segments and points. Each measurement runs
 //! in its own rayon pool (1 thread, then every thread of the machine) and repeats whole sweeps
-//! for at least [`MIN_SAMPLE_S`] per sample. Besides wall time, the process CPU time of every
+//! for at least `MIN_SAMPLE_S` per sample. Besides wall time, the process CPU time of every
 //! sample is recorded: on a machine shared with other work, evaluations per CPU-second show
 //! what the cores did while they ran this benchmark.
 

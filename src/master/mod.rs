@@ -1,7 +1,7 @@
 //! Co-simulation: units, systems, the predictor-corrector master and SSP system files.
 //!
-//! - [`unit`]: the [`CoSimUnit`] trait and [`ModelUnit`], an in-process [`crate::fmi::model::Model`]
-//!   driven without FMI;
+//! - [`unit`](mod@unit): the [`CoSimUnit`] trait and [`ModelUnit`], an in-process
+//!   [`crate::fmi::model::Model`] driven without FMI;
 //! - [`fmu_unit`]: [`FmuUnit`], an imported FMU as a unit;
 //! - [`system`]: units, connections and parameter values, checked before a run;
 //! - [`cosim`]: the [`Master`] (strong coupling with Aitken or IQN-ILS, loose Jacobi or

@@ -4,15 +4,16 @@
 //! 4-digit camber) modeled on one semispan with its mirror image. The wing moves by generalized
 //! coordinates (the coupling contract of DESIGN.md):
 //!
-//! - `modeset_file` empty: the rigid plunge-pitch pair, q[1] = h (m, up) of the elastic axis at
-//!   x = `elastic_axis_x_m`, q[2] = alpha (rad, nose up) added to `alpha0_deg`; Q[1] is the
-//!   vertical force (N, up) and Q[2] the moment about the elastic axis (N m, nose up), whole wing;
-//! - otherwise the modes of that mode-set file (heave and twist about its elastic axis); Q[i] is
+//! - `modeset_file` empty: the rigid plunge-pitch pair, `q[1]` = h (m, up) of the elastic axis at
+//!   x = `elastic_axis_x_m`, `q[2]` = alpha (rad, nose up) added to `alpha0_deg`; `Q[1]` is the
+//!   vertical force (N, up) and `Q[2]` the moment about the elastic axis (N m, nose up), whole
+//!   wing;
+//! - otherwise the modes of that mode-set file (heave and twist about its elastic axis); `Q[i]` is
 //!   the virtual work of the loads on mode i for the one semispan modeled.
 //!
 //! FMI 2.0 has no arrays and the modelDescription is static, so the variable table has a fixed
-//! [`MAX_COORDINATES`] = 8 slots q[i], qdot[i], Q[i]; slots beyond the basis' coordinate count
-//! (`n_coordinates`) must stay 0 and output 0. Sectional cn and cm are reported at
+//! [`MAX_COORDINATES`] = 8 slots `q[i]`, `qdot[i]`, `Q[i]`; slots beyond the basis' coordinate
+//! count (`n_coordinates`) must stay 0 and output 0. Sectional cn and cm are reported at
 //! [`SECTION_STATIONS`] = 10 fixed fractions eta_k = (k - 1/2)/10 of the semispan (`y_station[k]`),
 //! interpolated linearly in y between strip centres and held beyond the first and last.
 //!
@@ -38,9 +39,9 @@ use std::path::{Path, PathBuf};
 /// GUID of UvlmAero.fmu.
 pub const GUID: &str = "{6f1d2c9e-3a47-4b8e-9d51-0c2a7e5b1f01}";
 
-/// Number of generalized-coordinate slots q[i], qdot[i], Q[i] in the variable table.
+/// Number of generalized-coordinate slots `q[i]`, `qdot[i]`, `Q[i]` in the variable table.
 pub const MAX_COORDINATES: usize = 8;
-/// Number of spanwise stations of the sectional outputs cn[k], cm[k].
+/// Number of spanwise stations of the sectional outputs `cn[k]`, `cm[k]`.
 pub const SECTION_STATIONS: usize = 10;
 
 /// Largest lattice accepted per direction (a guard against a typo allocating gigabytes).

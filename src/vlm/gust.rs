@@ -217,7 +217,7 @@ impl GustShape {
 /// ```
 ///
 /// (MIL-F-8785C, CS-25 AMC 25.341), whose integral over 0 < Omega < inf is sigma^2. The field
-/// uses [`TURBULENCE_COMPONENTS`] wavenumbers spaced evenly in log Omega over
+/// uses `TURBULENCE_COMPONENTS` wavenumbers spaced evenly in log Omega over
 /// 10^-3 .. 10^3 / L, amplitudes sqrt(2 Phi_w dOmega) scaled so that the rms is sigma exactly,
 /// and phases uniform in [0, 2 pi) from SplitMix64 of the seed: the same seed gives the same
 /// field bit for bit on every platform.

@@ -17,7 +17,7 @@
 //! normal wash, [`super::loads`]): exactly where those are linear (circulations, rates, the legs'
 //! velocity), by central differences in q where they are not.
 //!
-//! In the z domain (z = exp(s dt)) the wake rows are geometric, w[r] = z^-(r+1) E G, so
+//! In the z domain (z = exp(s dt)) the wake rows are geometric, `w[r] = z^-(r+1) E G`, so
 //! (A0 - sum_r z^-(r+1) W_r E) G = R_q q + R_qd qdot. A0 is factored once; the wake term has the
 //! rank of the number of trailing-edge strips, so by the Woodbury identity each evaluation of the
 //! generalized forces is a few sums of small matrices and one complex solve of that size.
