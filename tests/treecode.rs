@@ -5,8 +5,8 @@
 use uvlm_fmu::analysis::case::AeroelasticCase;
 use uvlm_fmu::benchmark::cases::{PeerCase, Wake};
 use uvlm_fmu::benchmark::wake_sum::{
-    direct_velocity, mirrored_rolled_up_wake, opening_sweep, relative_error,
-    rolled_up_wake_of_size, tree_velocity, OPENING_SWEEP,
+    direct_velocity, mirrored_rolled_up_wake, opening_sweep, peer_case_wake, relative_error,
+    rolled_up_wake_of_size, tree_velocity, CORE_RADIUS_M, OPENING_SWEEP,
 };
 use uvlm_fmu::vlm::kernel::VortexGrid;
 use uvlm_fmu::vlm::{ShapeBasis, Spacing, UnsteadySolver, UvlmConfig, WakeModel, WakeSummation};
@@ -15,16 +15,21 @@ const TOLERANCES: [f64; 6] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8];
 
 fn assert_within_tolerances(segments: usize) -> Vec<f64> {
     let (grid, points) = rolled_up_wake_of_size(segments);
-    assert_grids_within_tolerances(std::slice::from_ref(&grid), &points)
+    assert_grids_within_tolerances(std::slice::from_ref(&grid), &points, CORE_RADIUS_M)
 }
 
-fn assert_grids_within_tolerances(grids: &[VortexGrid], points: &[[f64; 3]]) -> Vec<f64> {
-    let direct = direct_velocity(grids, points);
+fn assert_grids_within_tolerances(
+    grids: &[VortexGrid],
+    points: &[[f64; 3]],
+    core_radius_m: f64,
+) -> Vec<f64> {
+    let direct = direct_velocity(grids, points, core_radius_m);
     let segments: usize = grids.iter().map(|g| g.segments().len()).sum();
     TOLERANCES
         .iter()
         .map(|&tolerance| {
-            let error = relative_error(&direct, &tree_velocity(grids, points, tolerance));
+            let tree = tree_velocity(grids, points, core_radius_m, tolerance);
+            let error = relative_error(&direct, &tree);
             assert!(
                 error <= tolerance,
                 "{segments} segments, tolerance {tolerance:e}: max error / max speed = {error:e}",
@@ -53,8 +58,26 @@ fn velocity_at_every_node_of_a_mirrored_wake_is_within_tolerance() {
     // As the solver holds a mirrored wing's wake: the half sheet and its image, which meet at the
     // root (the peer cases' AR 4 wake at its last step: 200 rows, 8 rings per semispan).
     let (grids, points) = mirrored_rolled_up_wake(200, 8);
-    let errors = assert_grids_within_tolerances(&grids, &points);
+    let errors = assert_grids_within_tolerances(&grids, &points, CORE_RADIUS_M);
     assert!(errors[0] > 1e-6, "the tree approximates: {errors:?}");
+}
+
+#[test]
+fn velocity_at_every_node_of_the_solvers_own_free_wakes_is_within_tolerance() {
+    // The peer cases' wakes as the solver convects them (bound rings, starting vortex, mirror
+    // images), early and at the end of their runs: harder than the synthetic sheets, on which
+    // an earlier tolerance table reached 1.8e-4 at 1e-4 here.
+    let ar4 = PeerCase::new(4.0, 4, 16, 200, Wake::Free);
+    let ar8 = PeerCase::new(8.0, 8, 32, 100, Wake::Free);
+    for (case, steps) in [(ar8, 40), (ar8, 100), (ar4, 200)] {
+        let wake = peer_case_wake(&case, steps).expect("the case runs");
+        let errors = assert_grids_within_tolerances(&wake.grids, &wake.points, wake.core_radius_m);
+        assert!(
+            errors[0] > 1e-5,
+            "{} at step {steps}: the tree approximates: {errors:?}",
+            case.name()
+        );
+    }
 }
 
 #[test]
@@ -86,7 +109,7 @@ fn same_input_gives_the_same_bits_on_one_thread_and_on_all() {
             .num_threads(threads)
             .build()
             .expect("pool")
-            .install(|| tree_velocity(std::slice::from_ref(&grid), &points, 1e-4))
+            .install(|| tree_velocity(std::slice::from_ref(&grid), &points, CORE_RADIUS_M, 1e-4))
     };
     let once = run(2);
     let bits = |v: &[[f64; 3]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -19,7 +19,7 @@ use crate::vlm::kernel::{
     SINGLE_PRECISION_TOLERANCE,
 };
 use crate::vlm::treecode::{add_tree_induced_velocity, TreeParameters};
-use crate::vlm::WakeSummation;
+use crate::vlm::{ShapeBasis, UnsteadySolver, WakeSummation};
 
 /// Chord of the wing behind which the wake is shed (m).
 const CHORD_M: f64 = 0.25;
@@ -85,6 +85,56 @@ pub fn mirrored_rolled_up_wake(rows: usize, semispan: usize) -> ([VortexGrid; 2]
     ([grid, image], half)
 }
 
+/// A free peer case's lattice after some steps, as the solver sums it when it convects the
+/// wake: every grid (bound rings and wake of the semispan, then their mirror images), the wake's
+/// nodes as the target points, and the case's core radius.
+pub struct SolverWake {
+    /// The bound and wake grids with their mirror images.
+    pub grids: Vec<VortexGrid>,
+    /// The wake's nodes (m, inertial).
+    pub points: Vec<[f64; 3]>,
+    /// The case's vortex core radius (m).
+    pub core_radius_m: f64,
+}
+
+/// [`SolverWake`] of `case` (free wake) after `steps` steps from its impulsive start.
+pub fn peer_case_wake(case: &PeerCase, steps: usize) -> anyhow::Result<SolverWake> {
+    let config = case.config()?;
+    let mut solver = UnsteadySolver::new(
+        &config,
+        ShapeBasis::RigidPitchPlunge {
+            elastic_axis_x_m: 0.0,
+        },
+    )?;
+    let rest = [0.0; 2];
+    for _ in 0..steps {
+        solver.advance(case.time_step_s(), &rest, &rest)?;
+    }
+    let mut grids = Vec::new();
+    let mut points = Vec::new();
+    for (bound, wake) in solver.bound_lattice().iter().zip(solver.wake_lattice()) {
+        for lattice in [bound, &wake] {
+            let spanwise = lattice.cols - 1;
+            let grid = VortexGrid::from_rings(
+                &lattice.nodes,
+                lattice.rows,
+                spanwise,
+                &lattice.gamma,
+                true,
+            );
+            grids.push(grid);
+        }
+        points.extend(wake.nodes.iter().copied());
+    }
+    let images: Vec<VortexGrid> = grids.iter().map(VortexGrid::mirror_image).collect();
+    grids.extend(images);
+    Ok(SolverWake {
+        grids,
+        points,
+        core_radius_m: config.core_radius_m,
+    })
+}
+
 /// A rolled-up wake of about `segments` segments (128 rings across, or fewer for small wakes).
 pub fn rolled_up_wake_of_size(segments: usize) -> (VortexGrid, Vec<[f64; 3]>) {
     let spanwise = if segments >= 40_000 {
@@ -110,18 +160,28 @@ pub fn relative_error(direct: &[[f64; 3]], tree: &[[f64; 3]]) -> f64 {
     error / speed
 }
 
-/// The direct velocity at the wake's nodes (m/s).
-pub fn direct_velocity(grids: &[VortexGrid], points: &[[f64; 3]]) -> Vec<[f64; 3]> {
+/// The direct velocity (m/s) at `points` (m) with the core radius `core_radius_m` (m).
+pub fn direct_velocity(
+    grids: &[VortexGrid],
+    points: &[[f64; 3]],
+    core_radius_m: f64,
+) -> Vec<[f64; 3]> {
     let mut v = vec![[0.0; 3]; points.len()];
-    add_grid_induced_velocity(grids, points, CORE_RADIUS_M, &mut v);
+    add_grid_induced_velocity(grids, points, core_radius_m, &mut v);
     v
 }
 
-/// The treecode velocity at the wake's nodes for `tolerance` (m/s), whatever the size.
+/// The treecode velocity (m/s) at `points` (m) for `tolerance` with the core radius
+/// `core_radius_m` (m), whatever the size.
 ///
 /// # Panics
 /// If the tolerance is tighter than the treecode serves (a programming error of the caller).
-pub fn tree_velocity(grids: &[VortexGrid], points: &[[f64; 3]], tolerance: f64) -> Vec<[f64; 3]> {
+pub fn tree_velocity(
+    grids: &[VortexGrid],
+    points: &[[f64; 3]],
+    core_radius_m: f64,
+    tolerance: f64,
+) -> Vec<[f64; 3]> {
     let parameters = TreeParameters::for_tolerance(tolerance).expect("a tolerance the tree serves");
     // The precision a free wake with this tolerance sums in (UvlmConfig::summation_precision).
     let precision = if tolerance >= SINGLE_PRECISION_TOLERANCE {
@@ -130,7 +190,7 @@ pub fn tree_velocity(grids: &[VortexGrid], points: &[[f64; 3]], tolerance: f64) 
         Precision::Double
     };
     let mut v = vec![[0.0; 3]; points.len()];
-    add_tree_induced_velocity(precision, grids, points, CORE_RADIUS_M, parameters, &mut v);
+    add_tree_induced_velocity(precision, grids, points, core_radius_m, parameters, &mut v);
     v
 }
 
@@ -168,11 +228,13 @@ pub fn accuracy(segments: usize, tolerances: &[f64]) -> Vec<WakeSumRow> {
     let (grid, points) = rolled_up_wake_of_size(segments);
     let segments = grid.segments().len();
     let grids = [grid];
-    let (direct_s, direct) = timed(1, || direct_velocity(&grids, &points));
+    let (direct_s, direct) = timed(1, || direct_velocity(&grids, &points, CORE_RADIUS_M));
     tolerances
         .iter()
         .map(|&tolerance| {
-            let (tree_s, tree) = timed(1, || tree_velocity(&grids, &points, tolerance));
+            let (tree_s, tree) = timed(1, || {
+                tree_velocity(&grids, &points, CORE_RADIUS_M, tolerance)
+            });
             WakeSumRow {
                 segments,
                 points: points.len(),
@@ -199,9 +261,12 @@ pub fn cost_growth(
             let (grid, points) = rolled_up_wake_of_size(size);
             let segments = grid.segments().len();
             let grids = [grid];
-            let (tree_s, tree) = timed(repeats, || tree_velocity(&grids, &points, tolerance));
+            let (tree_s, tree) = timed(repeats, || {
+                tree_velocity(&grids, &points, CORE_RADIUS_M, tolerance)
+            });
             let (direct_s, error) = if segments <= direct_limit {
-                let (t, direct) = timed(repeats, || direct_velocity(&grids, &points));
+                let (t, direct) =
+                    timed(repeats, || direct_velocity(&grids, &points, CORE_RADIUS_M));
                 (Some(t), relative_error(&direct, &tree))
             } else {
                 (None, f64::NAN)
@@ -223,12 +288,12 @@ pub fn cost_growth(
 /// all (what the tree could give if its far field kept the core) at wider angles and higher orders.
 pub const OPENING_SWEEP: [TreeParameters; 4] = [
     TreeParameters {
-        theta: 0.35,
+        theta: 0.3,
         order: 3,
         core_clearance: 60.0,
     },
     TreeParameters {
-        theta: 0.35,
+        theta: 0.3,
         order: 3,
         core_clearance: 0.0,
     },
@@ -272,7 +337,7 @@ pub fn opening_sweep(
 ) -> Vec<OpeningRow> {
     let (grids, points) = mirrored_rolled_up_wake(rows, semispan);
     let segments = grids.iter().map(VortexGrid::segment_count).sum();
-    let exact = direct_velocity(&grids, &points);
+    let exact = direct_velocity(&grids, &points, CORE_RADIUS_M);
     let single_sum = |tree: Option<TreeParameters>| {
         let mut v = vec![[0.0; 3]; points.len()];
         match tree {

@@ -109,7 +109,8 @@ pub struct TreeParameters {
 
 impl TreeParameters {
     /// Parameters that keep max |error| / max |v| under `tolerance` (relative), from the
-    /// accuracy measured on rolled-up wakes of 1e3 to 1e5 segments ([`TOLERANCE_TABLE`]);
+    /// accuracy measured on rolled-up wakes of 1e3 to 1e5 segments and on the solver's own free
+    /// wakes ([`TOLERANCE_TABLE`]);
     /// `None` below the table's tightest tolerance, where only the direct sum is exact enough.
     pub fn for_tolerance(tolerance: f64) -> Option<Self> {
         TOLERANCE_TABLE
@@ -120,9 +121,12 @@ impl TreeParameters {
 }
 
 /// (tightest tolerance served, parameters), loosest first, measured on rolled-up wakes with a
-/// core of 0.03 chord (`uvlm-fmu bench --treecode`, docs/performance.md) and on the same wake
-/// mirrored as the solver holds it (where theta 0.4 at 1e-4 reached 1.3e-4 at the root with a
-/// core four times larger; 0.35 stays under 5.5e-5). Two errors: the
+/// core of 0.03 chord (`uvlm-fmu bench --treecode`, docs/performance.md), on the same wake
+/// mirrored as the solver holds it, and on the solver's own free wakes of the peer cases
+/// ([`crate::benchmark::wake_sum::peer_case_wake`]). The solver's wakes are the hardest: their
+/// starting vortex and bound lattice are far more concentrated than the synthetic sheets, and
+/// the parameters fitted to the synthetic sheets alone gave 1.6e-3, 1.8e-4 and 1.3e-5 there at
+/// the tolerances 1e-3, 1e-4 and 1e-5. Two errors: the
 /// truncation of the expansion, about theta^(p + 1) of a far box's velocity; and the core,
 /// which the expansion leaves out. The segment law's core acts along each segment's whole line
 /// (the velocity is scaled by d^2 / (d^2 + r_c^2) of the distance d to the line), so a box far
@@ -135,14 +139,14 @@ pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
         1e-3,
         TreeParameters {
             theta: 0.5,
-            order: 3,
+            order: 4,
             core_clearance: 30.0,
         },
     ),
     (
         1e-4,
         TreeParameters {
-            theta: 0.35,
+            theta: 0.3,
             order: 3,
             core_clearance: 60.0,
         },
@@ -150,7 +154,7 @@ pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
     (
         1e-5,
         TreeParameters {
-            theta: 0.4,
+            theta: 0.35,
             order: 5,
             core_clearance: 200.0,
         },
