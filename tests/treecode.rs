@@ -6,7 +6,7 @@ use uvlm_fmu::analysis::case::AeroelasticCase;
 use uvlm_fmu::benchmark::cases::{PeerCase, Wake};
 use uvlm_fmu::benchmark::wake_sum::{
     direct_velocity, mirrored_rolled_up_wake, opening_sweep, peer_case_wake, relative_error,
-    rolled_up_wake_of_size, tree_velocity, CORE_RADIUS_M, OPENING_SWEEP,
+    rolled_up_wake_of_size, tree_velocity, CORE_RADIUS_M, OPENING_SWEEP, SOLVER_WAKES,
 };
 use uvlm_fmu::vlm::kernel::VortexGrid;
 use uvlm_fmu::vlm::{ShapeBasis, Spacing, UnsteadySolver, UvlmConfig, WakeModel, WakeSummation};
@@ -67,9 +67,7 @@ fn velocity_at_every_node_of_the_solvers_own_free_wakes_is_within_tolerance() {
     // The peer cases' wakes as the solver convects them (bound rings, starting vortex, mirror
     // images), early and at the end of their runs: harder than the synthetic sheets, on which
     // an earlier tolerance table reached 1.8e-4 at 1e-4 here.
-    let ar4 = PeerCase::new(4.0, 4, 16, 200, Wake::Free);
-    let ar8 = PeerCase::new(8.0, 8, 32, 100, Wake::Free);
-    for (case, steps) in [(ar8, 40), (ar8, 100), (ar4, 200)] {
+    for (case, steps) in SOLVER_WAKES {
         let wake = peer_case_wake(&case, steps).expect("the case runs");
         let errors = assert_grids_within_tolerances(&wake.grids, &wake.points, wake.core_radius_m);
         assert!(

@@ -233,26 +233,33 @@ fn treecode_records(
     progress: &mut impl FnMut(&str),
 ) -> anyhow::Result<Vec<BenchRecord>> {
     let mut records = Vec::new();
-    let sum_record = |what: &str, row: &wake_sum::WakeSumRow| BenchRecord {
+    let sum_record = |case: String, row: &wake_sum::WakeSumRow| BenchRecord {
         segments: Some(row.segments),
         tolerance: Some(row.tolerance),
         relative_error: Some(row.relative_error).filter(|e| e.is_finite()),
         direct_wall_s: row.direct_s,
         speedup: row.direct_s.map(|d| d / row.tree_s),
-        ..BenchRecord::new(
-            format!("treecode {what}, rolled-up wake"),
-            "uvlm-fmu",
-            row.tree_s,
-        )
+        ..BenchRecord::new(case, "uvlm-fmu", row.tree_s)
     };
-    for size in ACCURACY_SIZES {
-        for row in wake_sum::accuracy(size, &ACCURACY_TOLERANCES) {
+    let mut accuracy_rows = |case: String, rows: Vec<wake_sum::WakeSumRow>| {
+        for row in rows {
             progress(&format!(
-                "treecode accuracy: {} segments, tolerance {:e}: error {:.2e}",
+                "{case}: {} segments, tolerance {:e}: error {:.2e}",
                 row.segments, row.tolerance, row.relative_error
             ));
-            records.push(sum_record("accuracy", &row));
+            records.push(sum_record(case.clone(), &row));
         }
+    };
+    for size in ACCURACY_SIZES {
+        let rows = wake_sum::accuracy(size, &ACCURACY_TOLERANCES);
+        accuracy_rows("treecode accuracy, rolled-up wake".into(), rows);
+    }
+    for (case, steps) in wake_sum::SOLVER_WAKES {
+        let wake = wake_sum::peer_case_wake(&case, steps)?;
+        let (grids, points) = (&wake.grids, &wake.points);
+        let rows = wake_sum::accuracy_of(grids, points, wake.core_radius_m, &ACCURACY_TOLERANCES);
+        let label = format!("treecode accuracy, {} wake at step {steps}", case.name());
+        accuracy_rows(label, rows);
     }
     let growth = wake_sum::cost_growth(
         &GROWTH_SIZES,
@@ -267,7 +274,7 @@ fn treecode_records(
             row.tree_s,
             row.direct_s.unwrap_or(f64::NAN)
         ));
-        records.push(sum_record("cost", row));
+        records.push(sum_record("treecode cost, rolled-up wake".into(), row));
     }
     let tree: Vec<(f64, f64)> = growth
         .iter()

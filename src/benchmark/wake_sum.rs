@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::cases::{CaseResult, PeerCase};
+use super::cases::{CaseResult, PeerCase, Wake};
 use crate::vlm::kernel::{
     add_grid_induced_velocity, add_grid_induced_velocity_in, Precision, VortexGrid,
     SINGLE_PRECISION_TOLERANCE,
@@ -96,6 +96,14 @@ pub struct SolverWake {
     /// The case's vortex core radius (m).
     pub core_radius_m: f64,
 }
+
+/// The solver's wakes on which the tolerances are checked (`uvlm-fmu bench --treecode` and
+/// `tests/treecode.rs`): the free peer cases early and at the end of their runs.
+pub const SOLVER_WAKES: [(PeerCase, usize); 3] = [
+    (PeerCase::new(8.0, 8, 32, 100, Wake::Free), 40),
+    (PeerCase::new(8.0, 8, 32, 100, Wake::Free), 100),
+    (PeerCase::new(4.0, 4, 16, 200, Wake::Free), 200),
+];
 
 /// [`SolverWake`] of `case` (free wake) after `steps` steps from its impulsive start.
 pub fn peer_case_wake(case: &PeerCase, steps: usize) -> anyhow::Result<SolverWake> {
@@ -226,15 +234,24 @@ fn timed<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 /// The accuracy rows: every tolerance on a wake of about `segments` segments.
 pub fn accuracy(segments: usize, tolerances: &[f64]) -> Vec<WakeSumRow> {
     let (grid, points) = rolled_up_wake_of_size(segments);
-    let segments = grid.segments().len();
-    let grids = [grid];
-    let (direct_s, direct) = timed(1, || direct_velocity(&grids, &points, CORE_RADIUS_M));
+    accuracy_of(&[grid], &points, CORE_RADIUS_M, tolerances)
+}
+
+/// The accuracy rows of every tolerance on `grids` at `points` with the core radius
+/// `core_radius_m` (m).
+pub fn accuracy_of(
+    grids: &[VortexGrid],
+    points: &[[f64; 3]],
+    core_radius_m: f64,
+    tolerances: &[f64],
+) -> Vec<WakeSumRow> {
+    let segments = grids.iter().map(|g| g.segments().len()).sum();
+    let (direct_s, direct) = timed(1, || direct_velocity(grids, points, core_radius_m));
     tolerances
         .iter()
         .map(|&tolerance| {
-            let (tree_s, tree) = timed(1, || {
-                tree_velocity(&grids, &points, CORE_RADIUS_M, tolerance)
-            });
+            let (tree_s, tree) =
+                timed(1, || tree_velocity(grids, points, core_radius_m, tolerance));
             WakeSumRow {
                 segments,
                 points: points.len(),
