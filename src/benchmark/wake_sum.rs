@@ -98,11 +98,13 @@ pub struct SolverWake {
 }
 
 /// The solver's wakes on which the tolerances are checked (`uvlm-fmu bench --treecode` and
-/// `tests/treecode.rs`): the free peer cases early and at the end of their runs.
-pub const SOLVER_WAKES: [(PeerCase, usize); 3] = [
+/// `tests/treecode.rs`): the free peer cases early and at the end of their runs, and AR 8 at
+/// 250 steps (1.4e4 segments, over [`crate::vlm::treecode::LARGE_SHEET_SEGMENTS`]).
+pub const SOLVER_WAKES: [(PeerCase, usize); 4] = [
     (PeerCase::new(8.0, 8, 32, 100, Wake::Free), 40),
     (PeerCase::new(8.0, 8, 32, 100, Wake::Free), 100),
     (PeerCase::new(4.0, 4, 16, 200, Wake::Free), 200),
+    (PeerCase::new(8.0, 8, 32, 250, Wake::Free), 250),
 ];
 
 /// [`SolverWake`] of `case` (free wake) after `steps` steps from its impulsive start.
@@ -190,7 +192,9 @@ pub fn tree_velocity(
     core_radius_m: f64,
     tolerance: f64,
 ) -> Vec<[f64; 3]> {
-    let parameters = TreeParameters::for_tolerance(tolerance).expect("a tolerance the tree serves");
+    let segments = grids.iter().map(VortexGrid::segment_count).sum();
+    let parameters =
+        TreeParameters::for_tolerance(tolerance, segments).expect("a tolerance the tree serves");
     // The precision a free wake with this tolerance sums in (UvlmConfig::summation_precision).
     let precision = if tolerance >= SINGLE_PRECISION_TOLERANCE {
         Precision::Single

@@ -35,7 +35,8 @@
 //! exact regularized law of the direct sum itself: the grid kernel of [`super::kernel`] over the
 //! near leaves' slot runs (sorted and joined where they meet, so that a near field along a
 //! narrow sheet is one long run per grid). The error falls as theta^(p + 1); the
-//! order and theta come from the relative tolerance ([`TreeParameters::for_tolerance`], measured:
+//! order and theta come from the relative tolerance and the sheets' size
+//! ([`TreeParameters::for_tolerance`], measured:
 //! the error is max |v_tree - v_direct| / max |v_direct| over all targets).
 //!
 //! Both sums run in the precision [`UvlmConfig::summation_precision`] asks: coordinates relative
@@ -108,19 +109,57 @@ pub struct TreeParameters {
 }
 
 impl TreeParameters {
-    /// Parameters that keep max |error| / max |v| under `tolerance` (relative), from the
-    /// accuracy measured on rolled-up wakes of 1e3 to 1e5 segments and on the solver's own free
-    /// wakes ([`TOLERANCE_TABLE`]);
-    /// `None` below the table's tightest tolerance, where only the direct sum is exact enough.
-    pub fn for_tolerance(tolerance: f64) -> Option<Self> {
-        TOLERANCE_TABLE
+    /// Parameters that keep max |error| / max |v| under `tolerance` (relative) on sheets of
+    /// `segments` segments, from the accuracy measured on rolled-up wakes of 1e3 to 1e5 segments
+    /// and on the solver's own free wakes ([`TOLERANCE_TABLE`]); `None` below the table's
+    /// tightest tolerance, where only the direct sum is exact enough.
+    pub fn for_tolerance(tolerance: f64, segments: usize) -> Option<Self> {
+        let row = TOLERANCE_TABLE
             .iter()
-            .find(|(tightest, _)| tolerance >= *tightest)
-            .map(|&(_, parameters)| parameters)
+            .find(|row| tolerance >= row.tightest)?;
+        Some(if segments >= LARGE_SHEET_SEGMENTS {
+            row.large
+        } else {
+            row.small
+        })
     }
 }
 
-/// (tightest tolerance served, parameters), loosest first, measured on rolled-up wakes with a
+/// Sheets of at least this many segments (mirror images included) take a row's `large`
+/// parameters: from about 1e4 segments on, the near field saved by a higher order at a wider
+/// angle outweighs its dearer moments (measured at 1e-4 on rolled-up wakes, theta 0.35 with
+/// p = 4 against theta 0.3 with p = 3: 0.011 s against 0.011 s at 5e3 segments, 0.054 s against
+/// 0.064 s at 2e4 and 0.75 s against 1.0 s at 2e5).
+pub const LARGE_SHEET_SEGMENTS: usize = 10_000;
+
+/// One row of [`TOLERANCE_TABLE`]: the parameters that serve tolerances from `tightest` up to
+/// the looser row's, on sheets under [`LARGE_SHEET_SEGMENTS`] segments (`small`) and from it on
+/// (`large`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToleranceRow {
+    /// Tightest relative tolerance the row serves.
+    pub tightest: f64,
+    /// Parameters for smaller sheets.
+    pub small: TreeParameters,
+    /// Parameters for larger sheets.
+    pub large: TreeParameters,
+}
+
+/// A row with the same parameters at every size.
+const fn row(tightest: f64, theta: f64, order: usize, core_clearance: f64) -> ToleranceRow {
+    let parameters = TreeParameters {
+        theta,
+        order,
+        core_clearance,
+    };
+    ToleranceRow {
+        tightest,
+        small: parameters,
+        large: parameters,
+    }
+}
+
+/// The treecode's parameters by tolerance (loosest first) and sheet size, measured on rolled-up wakes with a
 /// core of 0.03 chord (`uvlm-fmu bench --treecode`, docs/performance.md), on the same wake
 /// mirrored as the solver holds it, and on the solver's own free wakes of the peer cases
 /// ([`crate::benchmark::wake_sum::peer_case_wake`]). The solver's wakes are the hardest: their
@@ -134,55 +173,20 @@ impl TreeParameters {
 /// segments: the tighter tolerances keep boxes much farther away in core radii (with the 0.03
 /// chord core of the peer cases, so far that from 1e-6 on the treecode is no faster than the
 /// direct sum; with the 1e-4 chord core of most case files the clearance costs nothing).
-pub const TOLERANCE_TABLE: [(f64, TreeParameters); 6] = [
-    (
-        1e-3,
-        TreeParameters {
-            theta: 0.5,
+pub const TOLERANCE_TABLE: [ToleranceRow; 6] = [
+    row(1e-3, 0.5, 4, 30.0),
+    ToleranceRow {
+        large: TreeParameters {
+            theta: 0.35,
             order: 4,
-            core_clearance: 30.0,
-        },
-    ),
-    (
-        1e-4,
-        TreeParameters {
-            theta: 0.3,
-            order: 3,
             core_clearance: 60.0,
         },
-    ),
-    (
-        1e-5,
-        TreeParameters {
-            theta: 0.35,
-            order: 5,
-            core_clearance: 200.0,
-        },
-    ),
-    (
-        1e-6,
-        TreeParameters {
-            theta: 0.4,
-            order: 6,
-            core_clearance: 1000.0,
-        },
-    ),
-    (
-        1e-7,
-        TreeParameters {
-            theta: 0.35,
-            order: 7,
-            core_clearance: 1500.0,
-        },
-    ),
-    (
-        1e-8,
-        TreeParameters {
-            theta: 0.35,
-            order: 7,
-            core_clearance: 3000.0,
-        },
-    ),
+        ..row(1e-4, 0.3, 3, 60.0)
+    },
+    row(1e-5, 0.35, 5, 200.0),
+    row(1e-6, 0.4, 6, 1000.0),
+    row(1e-7, 0.35, 7, 1500.0),
+    row(1e-8, 0.35, 7, 3000.0),
 ];
 
 /// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, in
@@ -202,11 +206,14 @@ pub fn add_lattice_velocity(
     points: &[[f64; 3]],
     out: &mut [[f64; 3]],
 ) {
+    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
+    let parameters = || TreeParameters::for_tolerance(config.wake_tolerance, segments);
     let tree = match config.wake_summation {
         WakeSummation::Direct => None,
-        WakeSummation::Auto => TreeParameters::for_tolerance(config.wake_tolerance)
-            .filter(|parameters| pays(grids, points.len(), config.core_radius_m, parameters)),
-        WakeSummation::Tree => TreeParameters::for_tolerance(config.wake_tolerance),
+        WakeSummation::Auto => {
+            parameters().filter(|p| pays(grids, segments, points.len(), config.core_radius_m, p))
+        }
+        WakeSummation::Tree => parameters(),
     };
     match tree {
         None => add_grid_induced_velocity_in(precision, grids, points, config.core_radius_m, out),
@@ -227,11 +234,11 @@ pub fn add_lattice_velocity(
 /// radius `core_radius_m` (m), by the crossovers measured.
 fn pays(
     grids: &[VortexGrid],
+    segments: usize,
     targets: usize,
     core_radius_m: f64,
     parameters: &TreeParameters,
 ) -> bool {
-    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
     let pairs = segments as f64 * targets as f64;
     if targets < FEWEST_TREE_TARGETS || pairs < CROSSOVER_PAIRS_LONG_SHEETS {
         return false;

@@ -213,7 +213,7 @@ fn single_and_double_precision_trees_agree_within_the_single_tolerance() {
             ]
         })
         .collect();
-    let parameters = TreeParameters::for_tolerance(1e-4).expect("served");
+    let parameters = TreeParameters::for_tolerance(1e-4, 0).expect("served");
     let run = |precision| {
         let mut v = vec![[0.0; 3]; points.len()];
         add_tree_induced_velocity(precision, &grids, &points, 1e-3, parameters, &mut v);
