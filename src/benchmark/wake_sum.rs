@@ -99,7 +99,7 @@ pub struct SolverWake {
 
 /// The solver's wakes on which the tolerances are checked (`uvlm-fmu bench --treecode` and
 /// `tests/treecode.rs`): the free peer cases early and at the end of their runs, and AR 8 at
-/// 250 steps (1.4e4 segments, over [`crate::vlm::treecode::LARGE_SHEET_SEGMENTS`]).
+/// 250 steps (1.7e4 segments, over [`crate::vlm::treecode::LARGE_SHEET_SEGMENTS`]).
 pub const SOLVER_WAKES: [(PeerCase, usize); 4] = [
     (PeerCase::new(8.0, 8, 32, 100, Wake::Free), 40),
     (PeerCase::new(8.0, 8, 32, 100, Wake::Free), 100),
