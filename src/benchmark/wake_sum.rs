@@ -120,24 +120,10 @@ pub fn peer_case_wake(case: &PeerCase, steps: usize) -> anyhow::Result<SolverWak
     for _ in 0..steps {
         solver.advance(case.time_step_s(), &rest, &rest)?;
     }
-    let mut grids = Vec::new();
-    let mut points = Vec::new();
-    for (bound, wake) in solver.bound_lattice().iter().zip(solver.wake_lattice()) {
-        for lattice in [bound, &wake] {
-            let spanwise = lattice.cols - 1;
-            let grid = VortexGrid::from_rings(
-                &lattice.nodes,
-                lattice.rows,
-                spanwise,
-                &lattice.gamma,
-                true,
-            );
-            grids.push(grid);
-        }
-        points.extend(wake.nodes.iter().copied());
-    }
-    let images: Vec<VortexGrid> = grids.iter().map(VortexGrid::mirror_image).collect();
-    grids.extend(images);
+    let points = (solver.wake_lattice().iter())
+        .flat_map(|wake| wake.nodes.iter().copied())
+        .collect();
+    let grids = solver.vortex_grids();
     Ok(SolverWake {
         grids,
         points,

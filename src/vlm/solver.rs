@@ -295,6 +295,12 @@ impl UnsteadySolver {
             .collect()
     }
 
+    /// Every vortex ring of the configuration as the next free-wake convection sums it: each
+    /// surface's bound rings and wake as grids, mirror images included.
+    pub fn vortex_grids(&self) -> Vec<VortexGrid> {
+        self.all_grids(&self.placed, &self.gamma, &self.wakes)
+    }
+
     /// The wake of every surface (row 0 on the trailing edge) with its ring circulations.
     pub fn wake_lattice(&self) -> Vec<LatticeGrid> {
         self.body
