@@ -1,22 +1,24 @@
 //! The velocity at a target leaf: far boxes by their expansions, near leaves by the grid kernel.
 
 use super::boxes::TargetTree;
-use super::moments::{Moments, MultiIndices, NONE};
+use super::local::{LocalScratch, LocalTerms};
+use super::moments::Moments;
 use super::sources::SourceTree;
 use super::{norm, sub, TreeParameters};
 use crate::vlm::kernel::{
     grid_runs_velocity_at, NodeVectors, Real, SlotRun, VortexGrid, INV_FOUR_PI,
 };
 
-/// A far box with fewer segments than this is summed directly (cheaper than its expansion).
+/// A far box with fewer segments than this is summed directly (measured no slower than its
+/// translation into the local series: 4, 8 and 12 alike on rolled-up wakes of 1e5 segments).
 const FEWEST_EXPANDED: usize = 12;
 
-/// Everything a target leaf reads: the source tree with its segments, the expansion's terms and
-/// moments.
+/// Everything a target leaf reads: the source tree with its segments and moments, and the terms
+/// of the local series.
 pub(super) struct Field<'a> {
     pub(super) grids: &'a [VortexGrid],
     pub(super) sources: &'a SourceTree,
-    pub(super) terms: &'a MultiIndices,
+    pub(super) local: &'a LocalTerms,
     pub(super) moments: &'a Moments,
     pub(super) parameters: TreeParameters,
     pub(super) core_radius_m: f64,
@@ -31,8 +33,8 @@ pub(super) struct LeafScratch<R: Real> {
     pub(super) runs: Vec<SlotRun>,
     /// The grid kernel's node vectors.
     pub(super) nodes: NodeVectors<R>,
-    /// Taylor coefficients a_n, one lane array per term (as flat lanes).
-    coefficients: Vec<R>,
+    /// The local series of the far boxes.
+    local: LocalScratch,
 }
 
 impl<R: Real> LeafScratch<R> {
@@ -43,7 +45,7 @@ impl<R: Real> LeafScratch<R> {
             near: Vec::new(),
             runs: Vec::new(),
             nodes: NodeVectors::for_grids(grids),
-            coefficients: Vec::new(),
+            local: LocalScratch::default(),
         }
     }
 }
@@ -63,7 +65,7 @@ pub(super) fn merge_runs(runs: &mut Vec<SlotRun>) {
 
 impl Field<'_> {
     /// The velocity at the targets of `leaf` (tree order) into `out`: the direct sum of the near
-    /// source leaves, then the expansions of the far boxes.
+    /// source leaves, then the local series of the far boxes.
     #[inline(always)]
     pub(super) fn at_leaf<R: Real, const L: usize>(
         &self,
@@ -80,7 +82,7 @@ impl Field<'_> {
             near,
             runs,
             nodes,
-            coefficients,
+            local,
         } = scratch;
         self.interactions(centre, radius, stack, far, near);
 
@@ -96,25 +98,17 @@ impl Field<'_> {
             *o = grid_runs_velocity_at::<R, L>(p, self.grids, runs, rc2, nodes);
         }
 
-        for (chunk, out) in members.chunks(L).zip(out.chunks_mut(L)) {
-            // The chunk's targets in lanes, padded with copies of its last one.
-            let x: [[f64; 3]; L] =
-                std::array::from_fn(|l| targets.positions[chunk[l.min(chunk.len() - 1)]]);
-            let mut total = [[0.0f64; L]; 3];
-            for &s in far.iter() {
-                let c = self.sources.boxes.nodes[s].centre();
-                let r = std::array::from_fn(|d| std::array::from_fn(|l| R::of(x[l][d] - c[d])));
-                let v = expansion_at::<R, L>(self.terms, r, self.moments.of_node(s), coefficients);
-                for d in 0..3 {
-                    for l in 0..L {
-                        total[d][l] += v[d][l].to_f64();
-                    }
-                }
-            }
-            for (l, o) in out.iter_mut().enumerate() {
-                for d in 0..3 {
-                    o[d] += INV_FOUR_PI * total[d][l];
-                }
+        if far.is_empty() {
+            return;
+        }
+        self.local
+            .translate(centre, far, self.sources, self.moments, local);
+        for (o, &k) in out.iter_mut().zip(members) {
+            let v = self
+                .local
+                .velocity_at(sub(targets.positions[k], centre), local);
+            for d in 0..3 {
+                o[d] += INV_FOUR_PI * v[d];
             }
         }
     }
@@ -155,68 +149,4 @@ impl Field<'_> {
             }
         }
     }
-}
-
-/// The expansion of a box with `moments` at L targets, `r` = target - box centre (m) per axis
-/// and lane: sum_n g_n(r) x M_n (without 1 / (4 pi)). `a` is scratch for the coefficients.
-#[inline(always)]
-pub(super) fn expansion_at<R: Real, const L: usize>(
-    terms: &MultiIndices,
-    r: [[R; L]; 3],
-    moments: &[[f64; 3]],
-    a: &mut Vec<R>,
-) -> [[R; L]; 3] {
-    let count = terms.exponent.len();
-    a.resize(count * L, R::ZERO);
-    let mut inv_r2 = [R::ZERO; L];
-    for l in 0..L {
-        let r2 = r[2][l].mul_add(r[2][l], r[1][l].mul_add(r[1][l], r[0][l] * r[0][l]));
-        inv_r2[l] = R::of(1.0) / r2;
-        a[l] = inv_r2[l].sqrt();
-    }
-    // a_n = -((2|n| - 1) sum_j r_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2 e_j}) / (|n| r^2).
-    for t in 1..count {
-        let k = terms.degree[t] as f64;
-        let (c1, c2) = (R::of(-(2.0 * k - 1.0) / k), R::of(-(k - 1.0) / k));
-        let (done, rest) = a.split_at_mut(t * L);
-        let lanes = |m: usize| -> &[R] { &done[m * L..(m + 1) * L] };
-        let mut s1 = [R::ZERO; L];
-        let mut s2 = [R::ZERO; L];
-        for (j, r) in r.iter().enumerate() {
-            let m = terms.minus_one[t][j];
-            if m != NONE {
-                let below = lanes(m);
-                for l in 0..L {
-                    s1[l] = r[l].mul_add(below[l], s1[l]);
-                }
-            }
-            let m = terms.minus_two[t][j];
-            if m != NONE {
-                let below = lanes(m);
-                for l in 0..L {
-                    s2[l] += below[l];
-                }
-            }
-        }
-        for (l, value) in rest[..L].iter_mut().enumerate() {
-            *value = c1.mul_add(s1[l], c2 * s2[l]) * inv_r2[l];
-        }
-    }
-    let mut v = [[R::ZERO; L]; 3];
-    for (t, moment) in moments.iter().enumerate() {
-        let m = moment.map(R::of);
-        let e = terms.exponent[t];
-        let g: [&[R]; 3] = std::array::from_fn(|j| {
-            let p = terms.plus_one[t][j];
-            &a[p * L..(p + 1) * L]
-        });
-        let f: [R; 3] = std::array::from_fn(|j| R::of((e[j] + 1) as f64));
-        for l in 0..L {
-            let (gx, gy, gz) = (f[0] * g[0][l], f[1] * g[1][l], f[2] * g[2][l]);
-            v[0][l] = gy.mul_add(m[2], v[0][l]) - gz * m[1];
-            v[1][l] = gz.mul_add(m[0], v[1][l]) - gx * m[2];
-            v[2][l] = gx.mul_add(m[1], v[2][l]) - gy * m[0];
-        }
-    }
-    v
 }

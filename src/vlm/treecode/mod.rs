@@ -30,14 +30,15 @@
 //! there, see [`TreeParameters::core_clearance`]); the a_n come from the recurrence |n| |R|^2 a_n +
 //! (2|n| - 1) sum_j R_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2e_j} = 0. Each target leaf walks the
 //! source tree once: a box whose radius, plus the leaf's, is at most `theta` times the distance
-//! between their centres is evaluated by its expansion at every target of the leaf (the targets
-//! in SIMD lanes); other boxes are opened, and leaves that are near are summed directly, by the
-//! exact regularized law of the direct sum itself: the grid kernel of [`super::kernel`] over the
-//! near leaves' slot runs (sorted and joined where they meet, so that a near field along a
-//! narrow sheet is one long run per grid). The error falls as theta^(p + 1); the
-//! order and theta come from the relative tolerance and the sheets' size
-//! ([`TreeParameters::for_tolerance`], measured:
-//! the error is max |v_tree - v_direct| / max |v_direct| over all targets).
+//! between their centres is far; other boxes are opened, and leaves that are near are summed
+//! directly, by the exact regularized law of the direct sum itself: the grid kernel of
+//! [`super::kernel`] over the near leaves' slot runs (sorted and joined where they meet, so that a
+//! near field along a narrow sheet is one long run per grid). The far boxes are not evaluated at
+//! every target: their series are translated into one local Taylor series about the leaf's centre
+//! (`local.rs`, one translation per far box and leaf, in double precision), which each target
+//! then evaluates. The error falls as theta^(p + 1); the order and theta come from the relative
+//! tolerance and the sheets' size ([`TreeParameters::for_tolerance`], measured: the error is
+//! max |v_tree - v_direct| / max |v_direct| over all targets).
 //!
 //! Both sums run in the precision [`UvlmConfig::summation_precision`] asks: coordinates relative
 //! to a box centre are formed in `f64` and then rounded, so a single-precision sum loses nothing
@@ -49,11 +50,12 @@
 //!
 //! The parts: `boxes.rs` (boxes and the target tree), `sources.rs` (the source tree over the
 //! lattices' edge slots), `moments.rs` (the multipole moments and their shift), `field.rs` (the
-//! walk of the source tree from each target leaf, expansions and near runs) and this file (the
-//! tolerance table, the crossover and the entry points).
+//! walk of the source tree from each target leaf and its near runs), `local.rs` (the local series
+//! of the far boxes) and this file (the tolerance table, the crossover and the entry points).
 
 mod boxes;
 mod field;
+mod local;
 mod moments;
 mod sources;
 #[cfg(test)]
@@ -69,6 +71,7 @@ use super::kernel::{
 
 use boxes::{bounds, TargetTree};
 use field::{Field, LeafScratch};
+use local::LocalTerms;
 use moments::{Moments, MultiIndices};
 use sources::SourceTree;
 
@@ -286,10 +289,11 @@ pub fn add_tree_induced_velocity(
     if sources.segments.is_empty() {
         return;
     }
+    let local = LocalTerms::new(&parameters);
     let field = Field {
         grids,
         sources: &sources,
-        terms: &terms,
+        local: &local,
         moments: &moments,
         parameters,
         core_radius_m,

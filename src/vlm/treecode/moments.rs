@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use super::segment_ends;
 use super::sources::SourceTree;
-use crate::vlm::kernel::SegmentSet;
+use crate::vlm::kernel::{on_widest_instruction_set, SegmentSet, LANES};
 
 /// Marks a multi-index with no neighbour in the table.
 pub(super) const NONE: usize = usize::MAX;
@@ -41,7 +41,7 @@ impl MultiIndices {
                 }
             }
         }
-        let index = |n: [usize; 3]| exponent.iter().position(|&e| e == n).unwrap_or(NONE);
+        let index = multi_index;
         let step = |n: [usize; 3], j: usize, by: usize| -> usize {
             if n[j] < by {
                 return NONE;
@@ -51,9 +51,6 @@ impl MultiIndices {
             index(m)
         };
         let moment_count = (order + 1) * (order + 2) * (order + 3) / 6;
-        let binomial = |n: usize, k: usize| -> f64 {
-            (0..k).fold(1.0, |c, i| c * (n - i) as f64 / (i + 1) as f64)
-        };
         let shift = exponent[..moment_count]
             .iter()
             .map(|&n| {
@@ -106,13 +103,28 @@ impl MultiIndices {
     }
 
     /// The monomials h^n of the moments, into `out` (one per moment term).
-    fn monomials(&self, h: [f64; 3], out: &mut [f64]) {
+    #[inline]
+    pub(super) fn monomials(&self, h: [f64; 3], out: &mut [f64]) {
         out[0] = 1.0;
         for t in 1..self.moment_count {
             let (parent, j) = self.monomial_parent[t];
             out[t] = out[parent] * h[j];
         }
     }
+}
+
+/// The binomial coefficient C(n, k), k <= n.
+pub(super) fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).fold(1.0, |c, i| c * (n - i) as f64 / (i + 1) as f64)
+}
+
+/// The index of the multi-index `n` in the graded order of [`MultiIndices`]: the terms of lower
+/// degree, then those of its degree with a larger n_x, then with its n_x and a larger n_y.
+pub(super) fn multi_index(n: [usize; 3]) -> usize {
+    let degree = n[0] + n[1] + n[2];
+    let below = degree * (degree + 1) * (degree + 2) / 6;
+    let rest = degree - n[0];
+    below + rest * (rest + 1) / 2 + (rest - n[1])
 }
 
 /// Gauss-Legendre points and weights on [0, 1] exact for polynomials of degree `degree`.
@@ -186,6 +198,7 @@ pub(super) fn segment_moments(
 
 /// Add to `moments` the moments of `segment_moments` (the tests' reference) with the
 /// Gauss-Legendre `rule`; `power` is scratch of one entry per moment term.
+#[cfg(test)]
 fn add_segment_moments(
     terms: &MultiIndices,
     rule: &[(f64, f64)],
@@ -210,6 +223,75 @@ fn add_segment_moments(
     }
 }
 
+/// Scratch of [`add_leaf_moments`], reused from leaf to leaf.
+#[derive(Default)]
+struct MomentLanes {
+    /// The monomials at one quadrature point of each lane's segment: `[term][lane]`.
+    power: Vec<f64>,
+    /// Each lane's moments: `[term][axis][lane]`.
+    sums: Vec<f64>,
+}
+
+/// Add to `moments` the moments about `centre` (m) of the segments `range` of `sorted`, as
+/// [`segment_moments`] defines them, with the Gauss-Legendre `rule`: eight segments at a time in
+/// SIMD lanes (inlined into the caller's instruction set), the lanes summed at the end.
+#[inline(always)]
+fn add_leaf_moments(
+    terms: &MultiIndices,
+    rule: &[(f64, f64)],
+    sorted: &SegmentSet,
+    range: std::ops::Range<usize>,
+    centre: [f64; 3],
+    scratch: &mut MomentLanes,
+    moments: &mut [[f64; 3]],
+) {
+    const L: usize = LANES;
+    let count = terms.moment_count;
+    let MomentLanes { power, sums } = scratch;
+    power.resize(count * L, 0.0);
+    power[..L].fill(1.0);
+    sums.clear();
+    sums.resize(count * 3 * L, 0.0);
+    for first in range.clone().step_by(L) {
+        // Lanes past the range's end carry no vorticity.
+        let mut start = [[0.0; L]; 3];
+        let mut span = [[0.0; L]; 3];
+        let mut element = [[0.0; L]; 3];
+        for (l, k) in (first..range.end.min(first + L)).enumerate() {
+            let (a, b) = segment_ends(sorted, k);
+            for d in 0..3 {
+                start[d][l] = a[d];
+                span[d][l] = b[d] - a[d];
+                element[d][l] = sorted.gamma[k] * span[d][l];
+            }
+        }
+        for &(t, w) in rule {
+            let h: [[f64; L]; 3] = std::array::from_fn(|d| {
+                std::array::from_fn(|l| centre[d] - (start[d][l] + t * span[d][l]))
+            });
+            for m in 1..count {
+                let (parent, j) = terms.monomial_parent[m];
+                for l in 0..L {
+                    power[m * L + l] = power[parent * L + l] * h[j][l];
+                }
+            }
+            for m in 0..count {
+                for d in 0..3 {
+                    let sum = &mut sums[(m * 3 + d) * L..][..L];
+                    for l in 0..L {
+                        sum[l] += w * power[m * L + l] * element[d][l];
+                    }
+                }
+            }
+        }
+    }
+    for (m, moment) in moments.iter_mut().enumerate() {
+        for (d, value) in moment.iter_mut().enumerate() {
+            *value += sums[(m * 3 + d) * L..][..L].iter().sum::<f64>();
+        }
+    }
+}
+
 /// The multipole moments of every source box about its centre: `moment_count` vectors per node.
 pub(super) struct Moments {
     pub(super) count: usize,
@@ -230,14 +312,14 @@ impl Moments {
         leaf_moments
             .par_chunks_mut(count)
             .zip(leaves.par_iter())
-            .for_each_init(
-                || vec![0.0; count],
-                |power, (m, &leaf)| {
-                    let node = &nodes[leaf];
-                    let (range, centre) = (node.begin..node.end, node.centre());
-                    add_segment_moments(terms, &rule, &sources.segments, range, centre, power, m);
-                },
-            );
+            .for_each_init(MomentLanes::default, |lanes, (m, &leaf)| {
+                let node = &nodes[leaf];
+                let (range, centre) = (node.begin..node.end, node.centre());
+                on_widest_instruction_set(
+                    #[inline(always)]
+                    || add_leaf_moments(terms, &rule, &sources.segments, range, centre, lanes, m),
+                );
+            });
         for (&leaf, m) in leaves.iter().zip(leaf_moments.chunks(count)) {
             moments.values[leaf * count..(leaf + 1) * count].copy_from_slice(m);
         }

@@ -2,6 +2,7 @@
 
 use super::boxes::*;
 use super::field::*;
+use super::local::*;
 use super::moments::*;
 use super::sources::*;
 use super::*;
@@ -143,38 +144,58 @@ fn cluster(n: usize) -> SegmentSet {
 }
 
 #[test]
-fn the_expansion_converges_geometrically_with_its_order() {
-    // Targets 4 box radii away in eight directions, against the singular direct sum.
+fn the_local_series_converges_geometrically_with_its_order() {
+    // A box's field about a point 4 box radii away, at targets half a box radius around it (the
+    // box and the ball of targets 0.375 of the distance across), against the singular direct sum.
     let segments = cluster(30);
     let tree = one_box(segments.clone());
     let centre = tree.boxes.nodes[0].centre();
     let radius = tree.boxes.nodes[0].radius();
-    let targets: Vec<[f64; 3]> = (0..LANES)
+    let at = |distance: f64, angle: f64| -> [f64; 3] {
+        let direction = [angle.cos(), angle.sin(), 0.4 * (2.0 * angle).cos()];
+        let length = norm(direction);
+        std::array::from_fn(|d| distance * radius * direction[d] / length)
+    };
+    let local_centre: [f64; 3] = std::array::from_fn(|d| centre[d] + at(4.0, 0.3)[d]);
+    let targets: Vec<[f64; 3]> = (0..8)
         .map(|l| {
-            let angle = 0.8 * l as f64;
-            let direction = [angle.cos(), angle.sin(), 0.4 * (2.0 * angle).cos()];
-            let length = norm(direction);
-            std::array::from_fn(|d| centre[d] + 4.0 * radius * direction[d] / length)
+            let h = at(0.5, 0.8 * l as f64);
+            std::array::from_fn(|d| local_centre[d] + h[d])
         })
         .collect();
-    let mut exact = vec![[0.0; 3]; LANES];
+    let mut exact = vec![[0.0; 3]; targets.len()];
     add_induced_velocity(&segments, &targets, 0.0, &mut exact);
     let scale = exact.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut errors = Vec::new();
     for order in 1..=7 {
-        let terms = MultiIndices::new(order);
-        let moments = Moments::of(&tree, &terms);
-        let r = std::array::from_fn(|d| std::array::from_fn(|l| targets[l][d] - centre[d]));
-        let v = expansion_at::<f64, LANES>(&terms, r, moments.of_node(0), &mut Vec::new());
-        let error = (0..LANES)
-            .flat_map(|l| (0..3).map(move |d| (l, d)))
-            .map(|(l, d)| (INV_FOUR_PI * v[d][l] - exact[l][d]).abs())
+        let parameters = TreeParameters {
+            theta: 0.5,
+            order,
+            core_clearance: 0.0,
+        };
+        let moments = Moments::of(&tree, &MultiIndices::new(order));
+        let local = LocalTerms::new(&parameters);
+        let mut scratch = LocalScratch::default();
+        local.translate(local_centre, &[0], &tree, &moments, &mut scratch);
+        let error = targets
+            .iter()
+            .zip(&exact)
+            .map(|(x, exact)| {
+                let v = local.velocity_at(sub(*x, local_centre), &mut scratch);
+                (0..3)
+                    .map(|d| (INV_FOUR_PI * v[d] - exact[d]).abs())
+                    .fold(0.0f64, f64::max)
+            })
             .fold(0.0f64, f64::max);
         errors.push(error / scale);
     }
-    // theta = 1/4: each order gains at least a factor 2.5 (about 4 in theory).
+    // Every order gains, and every two orders at least a factor 5 (0.375^-2 = 7.1 in theory;
+    // measured 9 to 19): 1.2e-2 at order 1, 8.5e-6 at order 7.
     for pair in errors.windows(2) {
-        assert!(pair[1] < pair[0] / 2.5, "{errors:?}");
+        assert!(pair[1] < pair[0], "{errors:?}");
+    }
+    for k in 0..errors.len() - 2 {
+        assert!(errors[k + 2] < errors[k] / 5.0, "{errors:?}");
     }
     assert!(errors[6] < 1e-5, "{errors:?}");
 }
