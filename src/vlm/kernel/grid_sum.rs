@@ -32,6 +32,7 @@ pub(in crate::vlm) trait Real:
     const FLUSH_EACH_BLOCK: bool;
     fn of(x: f64) -> Self;
     fn to_f64(self) -> f64;
+    fn sqrt(self) -> Self;
     /// self * a + b: unfused for `f64` (its bits stay those of the plain products), fused for
     /// `f32` (one rounding, fewer instructions; `mul_add` is exact on every instruction set, so
     /// the bits do not depend on which one runs).
@@ -69,6 +70,10 @@ impl Real for f64 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
     }
     #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
@@ -130,6 +135,10 @@ impl Real for f32 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         f64::from(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
     }
     #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {

@@ -34,7 +34,7 @@ pub(super) struct LeafScratch<R: Real> {
     /// The grid kernel's node vectors.
     pub(super) nodes: NodeVectors<R>,
     /// The local series of the far boxes.
-    local: LocalScratch,
+    local: LocalScratch<R>,
 }
 
 impl<R: Real> LeafScratch<R> {
@@ -102,7 +102,7 @@ impl Field<'_> {
             return;
         }
         self.local
-            .translate(centre, far, self.sources, self.moments, local);
+            .translate::<R, L>(centre, far, self.sources, self.moments, local);
         for (o, &k) in out.iter_mut().zip(members) {
             let v = self
                 .local

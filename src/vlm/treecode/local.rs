@@ -19,7 +19,7 @@
 use super::moments::{binomial, multi_index, Moments, MultiIndices, NONE};
 use super::sources::SourceTree;
 use super::{sub, TreeParameters};
-use crate::vlm::kernel::LANES;
+use crate::vlm::kernel::Real;
 
 /// Total degree of the local series beyond the degree (order + 1) that the expansion at each
 /// target reached. Measured at the 1e-4 row on the solver's own wakes (`tests/treecode.rs`):
@@ -96,15 +96,15 @@ impl LocalTerms {
     }
 }
 
-/// Per-task scratch of the local series, reused from leaf to leaf.
+/// Per-task scratch of the local series in the precision `R`, reused from leaf to leaf.
 #[derive(Default)]
-pub(super) struct LocalScratch {
+pub(super) struct LocalScratch<R: Real> {
     /// a_m(R0) for one lane of far boxes: `[term][lane]`.
-    coefficients: Vec<f64>,
+    coefficients: Vec<R>,
     /// The lane's moments: `[term][axis][lane]`.
-    moments: Vec<f64>,
+    moments: Vec<R>,
     /// B_k summed per lane: `[term][axis][lane]`.
-    potential: Vec<f64>,
+    potential: Vec<R>,
     /// B_k.
     sums: Vec<[f64; 3]>,
     /// V_m: the leaf's series.
@@ -115,18 +115,19 @@ pub(super) struct LocalScratch {
 
 impl LocalTerms {
     /// The local series about `centre` (m) of the far boxes `far` of `sources` with `moments`,
-    /// into `scratch` (for [`LocalTerms::velocity_at`]). Inlined into the caller's instruction
-    /// set, like everything of a leaf's sum.
+    /// into `scratch` (for [`LocalTerms::velocity_at`]): the translation in `R` with `L` far
+    /// boxes in SIMD lanes (the precision of the leaf's sum; coordinates relative to the boxes'
+    /// centres are formed in `f64`), the lanes summed in `f64`. Inlined into the caller's
+    /// instruction set, like everything of a leaf's sum.
     #[inline(always)]
-    pub(super) fn translate(
+    pub(super) fn translate<R: Real, const L: usize>(
         &self,
         centre: [f64; 3],
         far: &[usize],
         sources: &SourceTree,
         moments: &Moments,
-        scratch: &mut LocalScratch,
+        scratch: &mut LocalScratch<R>,
     ) {
-        const L: usize = LANES;
         let LocalScratch {
             coefficients,
             moments: lane_moments,
@@ -136,35 +137,35 @@ impl LocalTerms {
             ..
         } = scratch;
         potential.clear();
-        potential.resize(self.potential_count * 3 * L, 0.0);
-        lane_moments.resize(self.moment_count * 3 * L, 0.0);
+        potential.resize(self.potential_count * 3 * L, R::ZERO);
+        lane_moments.resize(self.moment_count * 3 * L, R::ZERO);
         for chunk in far.chunks(L) {
             // Lanes past the chunk's end repeat its last box with zero moments.
-            let r0: [[f64; L]; 3] = std::array::from_fn(|d| {
+            let r0: [[R; L]; 3] = std::array::from_fn(|d| {
                 std::array::from_fn(|l| {
                     let s = chunk[l.min(chunk.len() - 1)];
-                    sub(centre, sources.boxes.nodes[s].centre())[d]
+                    R::of(sub(centre, sources.boxes.nodes[s].centre())[d])
                 })
             });
-            taylor_coefficients::<L>(&self.coefficients, r0, coefficients);
+            taylor_coefficients::<R, L>(&self.coefficients, r0, coefficients);
             for l in 0..L {
                 let values = chunk.get(l).map(|&s| moments.of_node(s));
                 for n in 0..self.moment_count {
                     let m = values.map_or([0.0; 3], |values| values[n]);
                     for d in 0..3 {
-                        lane_moments[(n * 3 + d) * L + l] = m[d];
+                        lane_moments[(n * 3 + d) * L + l] = R::of(m[d]);
                     }
                 }
             }
             for k in 0..self.potential_count {
-                let mut sum = [[0.0f64; L]; 3];
+                let mut sum = [[R::ZERO; L]; 3];
                 for term in &self.translation[self.by_potential[k]..self.by_potential[k + 1]] {
                     let a = &coefficients[term.coefficient as usize * L..][..L];
-                    let n = term.moment as usize * 3 * L;
+                    let (binomial, n) = (R::of(term.binomial), term.moment as usize * 3 * L);
                     for (d, sum) in sum.iter_mut().enumerate() {
                         let m = &lane_moments[n + d * L..][..L];
                         for l in 0..L {
-                            sum[l] = (term.binomial * a[l]).mul_add(m[l], sum[l]);
+                            sum[l] = (binomial * a[l]).mul_add(m[l], sum[l]);
                         }
                     }
                 }
@@ -179,7 +180,7 @@ impl LocalTerms {
         // B summed over the lanes, then V_m = sum_j (m_j + 1) e_j x B_{m + e_j}.
         sums.clear();
         sums.extend((0..self.potential_count).map(|k| -> [f64; 3] {
-            std::array::from_fn(|d| potential[(k * 3 + d) * L..][..L].iter().sum())
+            std::array::from_fn(|d| potential[(k * 3 + d) * L..][..L].iter().map(|b| b.to_f64()).sum())
         }));
         velocity.clear();
         velocity.extend((0..self.velocity_count).map(|m| {
@@ -198,7 +199,11 @@ impl LocalTerms {
     /// The series of the last [`LocalTerms::translate`] at `h` = target - centre (m): the far
     /// boxes' velocity there, without 1 / (4 pi).
     #[inline(always)]
-    pub(super) fn velocity_at(&self, h: [f64; 3], scratch: &mut LocalScratch) -> [f64; 3] {
+    pub(super) fn velocity_at<R: Real>(
+        &self,
+        h: [f64; 3],
+        scratch: &mut LocalScratch<R>,
+    ) -> [f64; 3] {
         let LocalScratch {
             velocity, powers, ..
         } = scratch;
@@ -218,26 +223,26 @@ impl LocalTerms {
 /// of `terms`, into `a` (`[term][lane]`): a_0 = 1/|R| and the recurrence
 /// a_n = -((2|n| - 1) sum_j R_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2 e_j}) / (|n| |R|^2).
 #[inline(always)]
-pub(super) fn taylor_coefficients<const L: usize>(
+pub(super) fn taylor_coefficients<R: Real, const L: usize>(
     terms: &MultiIndices,
-    r: [[f64; L]; 3],
-    a: &mut Vec<f64>,
+    r: [[R; L]; 3],
+    a: &mut Vec<R>,
 ) {
     let count = terms.exponent.len();
-    a.resize(count * L, 0.0);
-    let mut inv_r2 = [0.0; L];
+    a.resize(count * L, R::ZERO);
+    let mut inv_r2 = [R::ZERO; L];
     for l in 0..L {
-        let r2 = r[0][l] * r[0][l] + r[1][l] * r[1][l] + r[2][l] * r[2][l];
-        inv_r2[l] = 1.0 / r2;
+        let r2 = r[2][l].mul_add(r[2][l], r[1][l].mul_add(r[1][l], r[0][l] * r[0][l]));
+        inv_r2[l] = R::of(1.0) / r2;
         a[l] = inv_r2[l].sqrt();
     }
     for t in 1..count {
         let k = terms.degree[t] as f64;
-        let (c1, c2) = (-(2.0 * k - 1.0) / k, -(k - 1.0) / k);
+        let (c1, c2) = (R::of(-(2.0 * k - 1.0) / k), R::of(-(k - 1.0) / k));
         let (done, rest) = a.split_at_mut(t * L);
-        let lanes = |m: usize| -> &[f64] { &done[m * L..(m + 1) * L] };
-        let mut s1 = [0.0; L];
-        let mut s2 = [0.0; L];
+        let lanes = |m: usize| -> &[R] { &done[m * L..(m + 1) * L] };
+        let mut s1 = [R::ZERO; L];
+        let mut s2 = [R::ZERO; L];
         for (j, r) in r.iter().enumerate() {
             let m = terms.minus_one[t][j];
             if m != NONE {

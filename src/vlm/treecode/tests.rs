@@ -175,13 +175,20 @@ fn the_local_series_converges_geometrically_with_its_order() {
         };
         let moments = Moments::of(&tree, &MultiIndices::new(order));
         let local = LocalTerms::new(&parameters);
-        let mut scratch = LocalScratch::default();
-        local.translate(local_centre, &[0], &tree, &moments, &mut scratch);
+        let mut scratch = LocalScratch::<f64>::default();
+        local.translate::<f64, LANES>(local_centre, &[0], &tree, &moments, &mut scratch);
+        // The single-precision translation (of a single-precision sum) agrees within its rounding.
+        let mut single = LocalScratch::<f32>::default();
+        local.translate::<f32, SINGLE_LANES>(local_centre, &[0], &tree, &moments, &mut single);
         let error = targets
             .iter()
             .zip(&exact)
             .map(|(x, exact)| {
                 let v = local.velocity_at(sub(*x, local_centre), &mut scratch);
+                let w = local.velocity_at(sub(*x, local_centre), &mut single);
+                for d in 0..3 {
+                    assert!((w[d] - v[d]).abs() <= 1e-6 * scale / INV_FOUR_PI, "{w:?} against {v:?}");
+                }
                 (0..3)
                     .map(|d| (INV_FOUR_PI * v[d] - exact[d]).abs())
                     .fold(0.0f64, f64::max)
