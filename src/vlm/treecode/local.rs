@@ -180,7 +180,12 @@ impl LocalTerms {
         // B summed over the lanes, then V_m = sum_j (m_j + 1) e_j x B_{m + e_j}.
         sums.clear();
         sums.extend((0..self.potential_count).map(|k| -> [f64; 3] {
-            std::array::from_fn(|d| potential[(k * 3 + d) * L..][..L].iter().map(|b| b.to_f64()).sum())
+            std::array::from_fn(|d| {
+                potential[(k * 3 + d) * L..][..L]
+                    .iter()
+                    .map(|b| b.to_f64())
+                    .sum()
+            })
         }));
         velocity.clear();
         velocity.extend((0..self.velocity_count).map(|m| {

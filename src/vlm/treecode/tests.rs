@@ -187,7 +187,10 @@ fn the_local_series_converges_geometrically_with_its_order() {
                 let v = local.velocity_at(sub(*x, local_centre), &mut scratch);
                 let w = local.velocity_at(sub(*x, local_centre), &mut single);
                 for d in 0..3 {
-                    assert!((w[d] - v[d]).abs() <= 1e-6 * scale / INV_FOUR_PI, "{w:?} against {v:?}");
+                    assert!(
+                        (w[d] - v[d]).abs() <= 1e-6 * scale / INV_FOUR_PI,
+                        "{w:?} against {v:?}"
+                    );
                 }
                 (0..3)
                     .map(|d| (INV_FOUR_PI * v[d] - exact[d]).abs())
