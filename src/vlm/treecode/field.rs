@@ -1,4 +1,5 @@
-//! The velocity at a target leaf: far boxes by their expansions, near leaves by the grid kernel.
+//! The velocity at a target leaf: far boxes by the local series (`local.rs`), near leaves by the
+//! grid kernel.
 
 use super::boxes::TargetTree;
 use super::local::{LocalScratch, LocalTerms};
