@@ -141,12 +141,12 @@ impl LocalTerms {
         lane_moments.resize(self.moment_count * 3 * L, R::ZERO);
         for chunk in far.chunks(L) {
             // Lanes past the chunk's end repeat its last box with zero moments.
-            let r0: [[R; L]; 3] = std::array::from_fn(|d| {
-                std::array::from_fn(|l| {
-                    let s = chunk[l.min(chunk.len() - 1)];
-                    R::of(sub(centre, sources.boxes.nodes[s].centre())[d])
-                })
+            let offsets: [[f64; 3]; L] = std::array::from_fn(|l| {
+                let s = chunk[l.min(chunk.len() - 1)];
+                sub(centre, sources.boxes.nodes[s].centre())
             });
+            let r0: [[R; L]; 3] =
+                std::array::from_fn(|d| std::array::from_fn(|l| R::of(offsets[l][d])));
             taylor_coefficients::<R, L>(&self.coefficients, r0, coefficients);
             for l in 0..L {
                 let values = chunk.get(l).map(|&s| moments.of_node(s));
