@@ -106,6 +106,21 @@ impl<T: Copy + Default> std::ops::DerefMut for CacheAligned<T> {
     }
 }
 
+/// One SIMD register of numbers (`L` lanes of `T`), aligned to a cache line: growable scratch
+/// of these (a `Vec<Lanes<T, L>>`) keeps every register load within one line, which a `Vec<T>`
+/// read a register at a time does not (the treecode's moments ran 4 times faster aligned on
+/// AVX-512, docs/performance.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub(in crate::vlm) struct Lanes<T, const L: usize>(pub(in crate::vlm) [T; L]);
+
+impl<T: Copy, const L: usize> Lanes<T, L> {
+    /// Every lane `value`.
+    pub(in crate::vlm) const fn splat(value: T) -> Self {
+        Lanes([value; L])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,5 +134,14 @@ mod tests {
         assert_eq!(CacheAligned::map(&values, |x| -x)[4], -4.0);
         let empty = CacheAligned::<f32>::zeros(0);
         assert!(empty.is_empty() && empty.clone().is_empty() && empty == CacheAligned::default());
+    }
+
+    #[test]
+    fn lanes_in_a_vec_start_on_cache_lines() {
+        let lanes: Vec<_> = (0..3).map(|k| Lanes::<f32, 4>::splat(k as f32)).collect();
+        assert!(lanes
+            .iter()
+            .all(|l| (l as *const _ as usize).is_multiple_of(CACHE_LINE)));
+        assert_eq!(std::mem::size_of::<Lanes<f64, 8>>(), CACHE_LINE);
     }
 }

@@ -26,7 +26,7 @@ pub(super) struct Field<'a> {
 }
 
 /// Per-task scratch, reused from leaf to leaf.
-pub(super) struct LeafScratch<R: Real> {
+pub(super) struct LeafScratch<R: Real, const L: usize> {
     stack: Vec<usize>,
     far: Vec<usize>,
     near: Vec<usize>,
@@ -35,10 +35,10 @@ pub(super) struct LeafScratch<R: Real> {
     /// The grid kernel's node vectors.
     pub(super) nodes: NodeVectors<R>,
     /// The local series of the far boxes.
-    local: LocalScratch<R>,
+    local: LocalScratch<R, L>,
 }
 
-impl<R: Real> LeafScratch<R> {
+impl<R: Real, const L: usize> LeafScratch<R, L> {
     pub(super) fn for_grids(grids: &[VortexGrid]) -> Self {
         LeafScratch {
             stack: Vec::new(),
@@ -72,7 +72,7 @@ impl Field<'_> {
         &self,
         targets: &TargetTree,
         leaf: usize,
-        scratch: &mut LeafScratch<R>,
+        scratch: &mut LeafScratch<R, L>,
         out: &mut [[f64; 3]],
     ) {
         let node = &targets.boxes.nodes[leaf];

@@ -19,6 +19,7 @@
 use super::moments::{binomial, multi_index, Moments, MultiIndices, NONE};
 use super::sources::SourceTree;
 use super::{sub, TreeParameters};
+use crate::vlm::aligned::Lanes;
 use crate::vlm::kernel::Real;
 
 /// Total degree of the local series beyond the degree (order + 1) that the expansion at each
@@ -96,21 +97,34 @@ impl LocalTerms {
     }
 }
 
-/// Per-task scratch of the local series in the precision `R`, reused from leaf to leaf.
-#[derive(Default)]
-pub(super) struct LocalScratch<R: Real> {
-    /// a_m(R0) for one lane of far boxes: `[term][lane]`.
-    coefficients: Vec<R>,
-    /// The lane's moments: `[term][axis][lane]`.
-    moments: Vec<R>,
-    /// B_k summed per lane: `[term][axis][lane]`.
-    potential: Vec<R>,
+/// Per-task scratch of the local series in the precision `R` with `L` far boxes in SIMD lanes,
+/// reused from leaf to leaf.
+pub(super) struct LocalScratch<R: Real, const L: usize> {
+    /// a_m(R0) for one lane of far boxes, per term.
+    coefficients: Vec<Lanes<R, L>>,
+    /// The lane's moments, per term and axis.
+    moments: Vec<[Lanes<R, L>; 3]>,
+    /// B_k summed per lane, per term and axis.
+    potential: Vec<[Lanes<R, L>; 3]>,
     /// B_k.
     sums: Vec<[f64; 3]>,
     /// V_m: the leaf's series.
     velocity: Vec<[f64; 3]>,
     /// h^m at one target.
     powers: Vec<f64>,
+}
+
+impl<R: Real, const L: usize> Default for LocalScratch<R, L> {
+    fn default() -> Self {
+        LocalScratch {
+            coefficients: Vec::new(),
+            moments: Vec::new(),
+            potential: Vec::new(),
+            sums: Vec::new(),
+            velocity: Vec::new(),
+            powers: Vec::new(),
+        }
+    }
 }
 
 impl LocalTerms {
@@ -126,7 +140,7 @@ impl LocalTerms {
         far: &[usize],
         sources: &SourceTree,
         moments: &Moments,
-        scratch: &mut LocalScratch<R>,
+        scratch: &mut LocalScratch<R, L>,
     ) {
         let LocalScratch {
             coefficients,
@@ -137,8 +151,8 @@ impl LocalTerms {
             ..
         } = scratch;
         potential.clear();
-        potential.resize(self.potential_count * 3 * L, R::ZERO);
-        lane_moments.resize(self.moment_count * 3 * L, R::ZERO);
+        potential.resize(self.potential_count, [Lanes::splat(R::ZERO); 3]);
+        lane_moments.resize(self.moment_count, [Lanes::splat(R::ZERO); 3]);
         for chunk in far.chunks(L) {
             // Lanes past the chunk's end repeat its last box with zero moments.
             let offsets: [[f64; 3]; L] = std::array::from_fn(|l| {
@@ -150,42 +164,35 @@ impl LocalTerms {
             taylor_coefficients::<R, L>(&self.coefficients, r0, coefficients);
             for l in 0..L {
                 let values = chunk.get(l).map(|&s| moments.of_node(s));
-                for n in 0..self.moment_count {
+                for (n, lanes) in lane_moments.iter_mut().enumerate() {
                     let m = values.map_or([0.0; 3], |values| values[n]);
                     for d in 0..3 {
-                        lane_moments[(n * 3 + d) * L + l] = R::of(m[d]);
+                        lanes[d].0[l] = R::of(m[d]);
                     }
                 }
             }
-            for k in 0..self.potential_count {
+            for (k, b) in potential.iter_mut().enumerate() {
                 let mut sum = [[R::ZERO; L]; 3];
                 for term in &self.translation[self.by_potential[k]..self.by_potential[k + 1]] {
-                    let a = &coefficients[term.coefficient as usize * L..][..L];
-                    let (binomial, n) = (R::of(term.binomial), term.moment as usize * 3 * L);
-                    for (d, sum) in sum.iter_mut().enumerate() {
-                        let m = &lane_moments[n + d * L..][..L];
+                    let a = coefficients[term.coefficient as usize].0;
+                    let (binomial, m) = (R::of(term.binomial), &lane_moments[term.moment as usize]);
+                    for (sum, m) in sum.iter_mut().zip(m) {
                         for l in 0..L {
-                            sum[l] = (binomial * a[l]).mul_add(m[l], sum[l]);
+                            sum[l] = (binomial * a[l]).mul_add(m.0[l], sum[l]);
                         }
                     }
                 }
-                for (d, sum) in sum.iter().enumerate() {
-                    let b = &mut potential[(k * 3 + d) * L..][..L];
-                    for l in 0..L {
-                        b[l] += sum[l];
+                for (b, sum) in b.iter_mut().zip(&sum) {
+                    for (b, sum) in b.0.iter_mut().zip(sum) {
+                        *b += *sum;
                     }
                 }
             }
         }
         // B summed over the lanes, then V_m = sum_j (m_j + 1) e_j x B_{m + e_j}.
         sums.clear();
-        sums.extend((0..self.potential_count).map(|k| -> [f64; 3] {
-            std::array::from_fn(|d| {
-                potential[(k * 3 + d) * L..][..L]
-                    .iter()
-                    .map(|b| b.to_f64())
-                    .sum()
-            })
+        sums.extend(potential.iter().map(|b| -> [f64; 3] {
+            std::array::from_fn(|d| b[d].0.iter().map(|b| b.to_f64()).sum())
         }));
         velocity.clear();
         velocity.extend((0..self.velocity_count).map(|m| {
@@ -204,10 +211,10 @@ impl LocalTerms {
     /// The series of the last [`LocalTerms::translate`] at `h` = target - centre (m): the far
     /// boxes' velocity there, without 1 / (4 pi).
     #[inline(always)]
-    pub(super) fn velocity_at<R: Real>(
+    pub(super) fn velocity_at<R: Real, const L: usize>(
         &self,
         h: [f64; 3],
-        scratch: &mut LocalScratch<R>,
+        scratch: &mut LocalScratch<R, L>,
     ) -> [f64; 3] {
         let LocalScratch {
             velocity, powers, ..
@@ -225,27 +232,27 @@ impl LocalTerms {
 }
 
 /// The Taylor coefficients a_n of 1/|R| at L points `r` (m, per axis and lane), for every term
-/// of `terms`, into `a` (`[term][lane]`): a_0 = 1/|R| and the recurrence
+/// of `terms`, into `a` (one lane per term): a_0 = 1/|R| and the recurrence
 /// a_n = -((2|n| - 1) sum_j R_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2 e_j}) / (|n| |R|^2).
 #[inline(always)]
 pub(super) fn taylor_coefficients<R: Real, const L: usize>(
     terms: &MultiIndices,
     r: [[R; L]; 3],
-    a: &mut Vec<R>,
+    a: &mut Vec<Lanes<R, L>>,
 ) {
     let count = terms.exponent.len();
-    a.resize(count * L, R::ZERO);
+    a.resize(count, Lanes::splat(R::ZERO));
     let mut inv_r2 = [R::ZERO; L];
     for l in 0..L {
         let r2 = r[2][l].mul_add(r[2][l], r[1][l].mul_add(r[1][l], r[0][l] * r[0][l]));
         inv_r2[l] = R::of(1.0) / r2;
-        a[l] = inv_r2[l].sqrt();
+        a[0].0[l] = inv_r2[l].sqrt();
     }
     for t in 1..count {
         let k = terms.degree[t] as f64;
         let (c1, c2) = (R::of(-(2.0 * k - 1.0) / k), R::of(-(k - 1.0) / k));
-        let (done, rest) = a.split_at_mut(t * L);
-        let lanes = |m: usize| -> &[R] { &done[m * L..(m + 1) * L] };
+        let (done, rest) = a.split_at_mut(t);
+        let lanes = |m: usize| -> &[R; L] { &done[m].0 };
         let mut s1 = [R::ZERO; L];
         let mut s2 = [R::ZERO; L];
         for (j, r) in r.iter().enumerate() {
@@ -264,7 +271,7 @@ pub(super) fn taylor_coefficients<R: Real, const L: usize>(
                 }
             }
         }
-        for (l, value) in rest[..L].iter_mut().enumerate() {
+        for (l, value) in rest[0].0.iter_mut().enumerate() {
             *value = c1.mul_add(s1[l], c2 * s2[l]) * inv_r2[l];
         }
     }

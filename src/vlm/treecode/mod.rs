@@ -317,7 +317,7 @@ fn tree_sum<R: Real, const L: usize>(field: &Field, targets: &TargetTree, out: &
         rest = tail;
     }
     pieces.par_iter_mut().for_each_init(
-        || LeafScratch::<R>::for_grids(field.grids),
+        || LeafScratch::<R, L>::for_grids(field.grids),
         |scratch, (leaf, v)| {
             on_widest_instruction_set(
                 #[inline(always)]

@@ -4,6 +4,7 @@ use rayon::prelude::*;
 
 use super::segment_ends;
 use super::sources::SourceTree;
+use crate::vlm::aligned::Lanes;
 use crate::vlm::kernel::{on_widest_instruction_set, SegmentSet, LANES};
 
 /// Marks a multi-index with no neighbour in the table.
@@ -226,15 +227,16 @@ fn add_segment_moments(
 /// Scratch of [`add_leaf_moments`], reused from leaf to leaf.
 #[derive(Default)]
 struct MomentLanes {
-    /// The monomials at one quadrature point of each lane's segment: `[term][lane]`.
-    power: Vec<f64>,
-    /// Each lane's moments: `[term][axis][lane]`.
-    sums: Vec<f64>,
+    /// The monomials at one quadrature point of each lane's segment, per term.
+    power: Vec<Lanes<f64, LANES>>,
+    /// Each lane's moments, per term and axis.
+    sums: Vec<[Lanes<f64, LANES>; 3]>,
 }
 
 /// Add to `moments` the moments about `centre` (m) of the segments `range` of `sorted`, as
 /// [`segment_moments`] defines them, with the Gauss-Legendre `rule`: eight segments at a time in
-/// SIMD lanes (inlined into the caller's instruction set), the lanes summed at the end.
+/// SIMD lanes (inlined into the caller's instruction set), each term's monomial formed and
+/// accumulated in one pass, the lanes summed at the end.
 #[inline(always)]
 fn add_leaf_moments(
     terms: &MultiIndices,
@@ -247,11 +249,12 @@ fn add_leaf_moments(
 ) {
     const L: usize = LANES;
     let count = terms.moment_count;
+    let parents = &terms.monomial_parent[..count];
     let MomentLanes { power, sums } = scratch;
-    power.resize(count * L, 0.0);
-    power[..L].fill(1.0);
+    power.clear();
+    power.resize(count, Lanes::splat(1.0));
     sums.clear();
-    sums.resize(count * 3 * L, 0.0);
+    sums.resize(count, [Lanes::splat(0.0); 3]);
     for first in range.clone().step_by(L) {
         // Lanes past the range's end carry no vorticity.
         let mut start = [[0.0; L]; 3];
@@ -269,25 +272,29 @@ fn add_leaf_moments(
             let h: [[f64; L]; 3] = std::array::from_fn(|d| {
                 std::array::from_fn(|l| centre[d] - (start[d][l] + t * span[d][l]))
             });
-            for m in 1..count {
-                let (parent, j) = terms.monomial_parent[m];
-                for l in 0..L {
-                    power[m * L + l] = power[parent * L + l] * h[j][l];
+            let weighted: [[f64; L]; 3] =
+                std::array::from_fn(|d| std::array::from_fn(|l| w * element[d][l]));
+            for (sum, e) in sums[0].iter_mut().zip(&weighted) {
+                for (sum, e) in sum.0.iter_mut().zip(e) {
+                    *sum += e;
                 }
             }
-            for m in 0..count {
-                for d in 0..3 {
-                    let sum = &mut sums[(m * 3 + d) * L..][..L];
+            for m in 1..count {
+                let (parent, j) = parents[m];
+                let below = power[parent].0;
+                let p: [f64; L] = std::array::from_fn(|l| below[l] * h[j][l]);
+                power[m] = Lanes(p);
+                for (sum, e) in sums[m].iter_mut().zip(&weighted) {
                     for l in 0..L {
-                        sum[l] += w * power[m * L + l] * element[d][l];
+                        sum.0[l] += p[l] * e[l];
                     }
                 }
             }
         }
     }
-    for (m, moment) in moments.iter_mut().enumerate() {
-        for (d, value) in moment.iter_mut().enumerate() {
-            *value += sums[(m * 3 + d) * L..][..L].iter().sum::<f64>();
+    for (moment, sum) in moments.iter_mut().zip(sums.iter()) {
+        for (value, lanes) in moment.iter_mut().zip(sum) {
+            *value += lanes.0.iter().sum::<f64>();
         }
     }
 }

@@ -175,10 +175,10 @@ fn the_local_series_converges_geometrically_with_its_order() {
         };
         let moments = Moments::of(&tree, &MultiIndices::new(order));
         let local = LocalTerms::new(&parameters);
-        let mut scratch = LocalScratch::<f64>::default();
+        let mut scratch = LocalScratch::<f64, LANES>::default();
         local.translate::<f64, LANES>(local_centre, &[0], &tree, &moments, &mut scratch);
         // The single-precision translation (of a single-precision sum) agrees within its rounding.
-        let mut single = LocalScratch::<f32>::default();
+        let mut single = LocalScratch::<f32, SINGLE_LANES>::default();
         local.translate::<f32, SINGLE_LANES>(local_centre, &[0], &tree, &moments, &mut single);
         let error = targets
             .iter()
