@@ -108,8 +108,8 @@ impl<T: Copy + Default> std::ops::DerefMut for CacheAligned<T> {
 
 /// One SIMD register of numbers (`L` lanes of `T`), aligned to a cache line: growable scratch
 /// of these (a `Vec<Lanes<T, L>>`) keeps every register load within one line, which a `Vec<T>`
-/// read a register at a time does not (the treecode's moments ran 4 times faster aligned on
-/// AVX-512, docs/performance.md).
+/// read a register at a time does not (the treecode's leaf moments ran 1.2 times faster aligned
+/// on AVX-512, docs/performance.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 pub(in crate::vlm) struct Lanes<T, const L: usize>(pub(in crate::vlm) [T; L]);
