@@ -10,6 +10,7 @@ import csv
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -187,6 +188,14 @@ def test_killed_worker_is_retried_once(tmp_path, repo, fmu_dir):
     assert sum(r["attempts"] for r in rows.values()) == 9, "a run other than the killed one ran twice"
 
 
+def without_dask_heartbeat_race(stderr):
+    """stderr without the records a Dask worker logs when Ctrl-C closes the scheduler before
+    the worker's last heartbeat (a race inside distributed at shutdown, not the campaign's)."""
+    records = re.split(r"(?m)^(?=\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d+ - )", stderr)
+    race = "distributed.worker - ERROR - Failed to communicate with scheduler during heartbeat"
+    return "".join(r for r in records if race not in r)
+
+
 @pytest.mark.parametrize("interrupt", ["ctrl-c", "sigterm"])
 def test_interrupted_campaign_resumes_with_the_missing_runs(tmp_path, repo, fmu_dir, interrupt):
     """Ctrl-C (SIGINT to the whole process group: campaign, workers, runs) or SIGTERM to the
@@ -202,7 +211,7 @@ def test_interrupted_campaign_resumes_with_the_missing_runs(tmp_path, repo, fmu_
         proc.send_signal(signal.SIGTERM)
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == EXIT_INTERRUPTED, stderr
-    assert "Traceback" not in stderr, stderr
+    assert "Traceback" not in without_dask_heartbeat_race(stderr), stderr
     first = rows_by_id(out)
     assert 3 <= len(first) < 8 and all(r["status"] == "ok" for r in first.values()), first
     stamps = {i: (out / "runs" / i / "row.json").stat().st_mtime_ns for i in first}
