@@ -44,6 +44,15 @@ pub(in crate::vlm) trait Real:
     fn edges(grid: &VortexGrid) -> [&[Self]; 4];
     /// a b - c d, the component of a cross product.
     fn cross_term(a: Self, b: Self, c: Self, d: Self) -> Self;
+    /// `x` (m) as (high, low) parts whose sum holds it (`f64`: the low part is zero and unused).
+    fn split(x: f64) -> (Self, Self);
+    /// The node coordinates x, y, z of `grid` (m), each as (high, low) parts (`f64`: the
+    /// coordinates twice, the second unused).
+    fn node_parts(grid: &VortexGrid) -> [[&[Self]; 2]; 3];
+    /// The coordinate difference p - n (m) from their parts, as [`Real::node_lanes`] forms it.
+    fn difference(p: (Self, Self), n: (Self, Self)) -> Self;
+    /// |r| (m) from its components, as [`Real::node_lanes`] forms it.
+    fn length(x: Self, y: Self, z: Self) -> Self;
     /// A target point (m) as [`Real::node_lanes`] takes it.
     type Target: Copy;
     fn target(p: [f64; 3]) -> Self::Target;
@@ -93,6 +102,22 @@ impl Real for f64 {
     fn cross_term(a: Self, b: Self, c: Self, d: Self) -> Self {
         a.mul_add(b, 0.0 - c * d)
     }
+    #[inline(always)]
+    fn split(x: f64) -> (f64, f64) {
+        (x, 0.0)
+    }
+    #[inline(always)]
+    fn node_parts(grid: &VortexGrid) -> [[&[f64]; 2]; 3] {
+        [&grid.x, &grid.y, &grid.z].map(|x| [&x[..], &x[..]])
+    }
+    #[inline(always)]
+    fn difference(p: (f64, f64), n: (f64, f64)) -> f64 {
+        p.0 - n.0
+    }
+    #[inline(always)]
+    fn length(x: f64, y: f64, z: f64) -> f64 {
+        (x * x + y * y + z * z).sqrt()
+    }
     type Target = [f64; 3];
     #[inline(always)]
     fn target(p: [f64; 3]) -> [f64; 3] {
@@ -118,7 +143,7 @@ impl Real for f64 {
             r[0][l] = dx;
             r[1][l] = dy;
             r[2][l] = dz;
-            r[3][l] = (dx * dx + dy * dy + dz * dz).sqrt();
+            r[3][l] = Self::length(dx, dy, dz);
         }
         r
     }
@@ -165,6 +190,23 @@ impl Real for f32 {
     fn cross_term(a: Self, b: Self, c: Self, d: Self) -> Self {
         a.mul_add(b, -(c * d))
     }
+    #[inline(always)]
+    fn split(x: f64) -> (f32, f32) {
+        split_f32(x)
+    }
+    #[inline(always)]
+    fn node_parts(grid: &VortexGrid) -> [[&[f32]; 2]; 3] {
+        let [x, y, z] = &grid.single_nodes;
+        [x, y, z].map(|axis| [&axis.high[..], &axis.low[..]])
+    }
+    #[inline(always)]
+    fn difference(p: (f32, f32), n: (f32, f32)) -> f32 {
+        (p.0 - n.0) + (p.1 - n.1)
+    }
+    #[inline(always)]
+    fn length(x: f32, y: f32, z: f32) -> f32 {
+        z.mul_add(z, y.mul_add(y, x * x)).sqrt()
+    }
     /// Each coordinate as (high, low), like the grid's nodes.
     type Target = [(f32, f32); 3];
     #[inline(always)]
@@ -186,12 +228,12 @@ impl Real for f32 {
             let (high, low): ([f32; L], [f32; L]) =
                 unsafe { (lane(&axis.high, first), lane(&axis.low, first)) };
             for (r, (high, low)) in r.iter_mut().zip(high.iter().zip(&low)) {
-                *r = (p_high - high) + (p_low - low);
+                *r = Self::difference((p_high, p_low), (*high, *low));
             }
         }
         let [x, y, z, length] = &mut r;
         for (length, ((dx, dy), dz)) in length.iter_mut().zip(x.iter().zip(&*y).zip(&*z)) {
-            *length = dz.mul_add(*dz, dy.mul_add(*dy, dx * dx)).sqrt();
+            *length = Self::length(*dx, *dy, *dz);
         }
         r
     }
@@ -322,20 +364,18 @@ pub(in crate::vlm) fn edge_kernel<R: Real>(
 
 /// Add to `acc` one lane of edges, from node-vector entries `at..at + L` to the entries
 /// `offset` further on, with circulations and squared lengths `gamma[k..]`, `length2[k..]`.
-/// With `MASKED`, only the slots of the lane inside `run` count (a run's partial end lanes).
 ///
 /// # Safety
 /// `at + offset + L` must not exceed the scratch, nor `k + L` `gamma` and `length2`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-unsafe fn accumulate_lane<R: Real, const L: usize, const MASKED: bool>(
+unsafe fn accumulate_lane<R: Real, const L: usize>(
     v: &NodeVectors<R>,
     at: usize,
     offset: usize,
     gamma: &[R],
     length2: &[R],
     k: usize,
-    run: &std::ops::Range<usize>,
     rc2: R,
     acc: &mut [[R; L]; 3],
 ) {
@@ -370,11 +410,6 @@ unsafe fn accumulate_lane<R: Real, const L: usize, const MASKED: bool>(
             g[l],
             rc2,
         );
-        let f = if !MASKED || run.contains(&(k + l)) {
-            f
-        } else {
-            R::ZERO
-        };
         for d in 0..3 {
             acc[d][l] = c[d].mul_add(f, acc[d][l]);
         }
@@ -388,57 +423,38 @@ unsafe fn accumulate_lane<R: Real, const L: usize, const MASKED: bool>(
 /// As [`accumulate_lane`] with offsets 1 and `across`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-unsafe fn accumulate_slots<R: Real, const L: usize, const MASKED: bool>(
+unsafe fn accumulate_slots<R: Real, const L: usize>(
     v: &NodeVectors<R>,
     grid: &VortexGrid,
     at: usize,
     across: usize,
     k: usize,
-    run: &std::ops::Range<usize>,
     rc2: R,
     acc: &mut [[R; L]; 3],
 ) {
     let [along_gamma, along_length2, across_gamma, across_length2] = R::edges(grid);
     // SAFETY: by the caller's contract.
     unsafe {
-        accumulate_lane::<R, L, MASKED>(v, at, 1, along_gamma, along_length2, k, run, rc2, acc);
+        accumulate_lane::<R, L>(v, at, 1, along_gamma, along_length2, k, rc2, acc);
         let (g, s) = (across_gamma, across_length2);
-        accumulate_lane::<R, L, MASKED>(v, at, across, g, s, k, run, rc2, acc);
+        accumulate_lane::<R, L>(v, at, across, g, s, k, rc2, acc);
     }
 }
 
 /// Consecutive edge slots `slots` of the grid numbered `grid` (in the slice of grids summed):
-/// a part of a sheet summed directly (a whole grid, or a near field of the treecode). A run need
-/// not start or end on a whole lane.
+/// a part of a sheet summed directly, as the treecode's near fields are (`run_sum.rs`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(in crate::vlm) struct SlotRun {
     pub(in crate::vlm) grid: usize,
     pub(in crate::vlm) slots: std::ops::Range<usize>,
 }
 
-/// One run per grid, over all its edge slots.
-pub(super) fn whole_grids(grids: &[VortexGrid]) -> Vec<SlotRun> {
-    (grids.iter().enumerate())
-        .map(|(grid, g)| SlotRun {
-            grid,
-            slots: 0..g.slots,
-        })
-        .collect()
-}
-
-/// Velocity at one point from the edges of `runs` of `grids`, in `R` with `L` lanes (the loop
-/// the compiler vectorizes). Nodes are visited in blocks of [`BLOCK_EDGES`] slots from the
-/// run's first whole lane: each node's vector is computed [`node_lead`] slots ahead of the edges
-/// that use it, in the same pass. With `PARTIAL_LANES` the slots of a partial first or last lane
-/// outside the run are masked; without, the runs must be whole lanes (whole grids).
+/// Velocity at one point from the edges of `grids`, in `R` with `L` lanes (the loop the
+/// compiler vectorizes). Nodes are visited in blocks of [`BLOCK_EDGES`] slots: each node's
+/// vector is computed [`node_lead`] slots ahead of the edges that use it, in the same pass.
 #[inline(always)]
-pub(in crate::vlm) fn grid_velocity_at_portable<
-    R: Real,
-    const L: usize,
-    const PARTIAL_LANES: bool,
->(
+pub(in crate::vlm) fn grid_velocity_at_portable<R: Real, const L: usize>(
     grids: &[VortexGrid],
-    runs: &[SlotRun],
     p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
@@ -446,27 +462,9 @@ pub(in crate::vlm) fn grid_velocity_at_portable<
     let (rc2, target) = (R::of(rc2), R::target(p));
     let mut acc = [[R::ZERO; L]; 3];
     let mut total = [[0.0f64; L]; 3];
-    for run in runs {
-        let grid = &grids[run.grid];
+    for grid in grids {
         let lead = node_lead(grid.cols);
-        let slots = &run.slots;
-        assert!(
-            PARTIAL_LANES || (slots.start.is_multiple_of(L) && slots.end.is_multiple_of(L)),
-            "a run of whole lanes"
-        );
-        let (mut first, end) = (slots.start / L * L, slots.end.div_ceil(L) * L);
-        if PARTIAL_LANES && end - first + L < lead {
-            let velocity = short_run_lanes::<R, L>(v, grid, first..end, slots, target, rc2);
-            for d in 0..3 {
-                for l in 0..L {
-                    acc[d][l] += velocity[d][l];
-                }
-            }
-            if R::FLUSH_EACH_BLOCK {
-                carry_lanes(&mut acc, &mut total);
-            }
-            continue;
-        }
+        let (mut first, end) = (0, grid.slots);
         while first < end {
             let n = (end - first).min(BLOCK_EDGES);
             // The bounds of every access of this block, checked once: nodes up to
@@ -486,17 +484,11 @@ pub(in crate::vlm) fn grid_velocity_at_portable<
             }
             for at in (0..n).step_by(L) {
                 let k = first + at;
-                let partial = PARTIAL_LANES && (k < slots.start || k + L > slots.end);
                 // SAFETY: k + lead + L <= first + lead + n, lead + at + L <= lead + n,
                 // at + cols + L <= n + lead and k + L <= first + n (asserted).
                 unsafe {
                     v.fill_lanes::<L>(grid, k + lead, lead + at, target);
-                    let c = grid.cols;
-                    if partial {
-                        accumulate_slots::<R, L, true>(v, grid, at, c, k, slots, rc2, &mut acc);
-                    } else {
-                        accumulate_slots::<R, L, false>(v, grid, at, c, k, slots, rc2, &mut acc);
-                    }
+                    accumulate_slots::<R, L>(v, grid, at, grid.cols, k, rc2, &mut acc);
                 }
             }
             if R::FLUSH_EACH_BLOCK {
@@ -510,55 +502,13 @@ pub(in crate::vlm) fn grid_velocity_at_portable<
     [sum(&total[0]), sum(&total[1]), sum(&total[2])]
 }
 
-/// The lane sums (without 1 / (4 pi)) of the edge slots `lanes` (whole lanes) of `grid` within
-/// `run`, for a run shorter than the grid's node lead: the vectors to the run's own nodes (one
-/// lane further, for the last edge along the row) and to the nodes one row on, instead of every
-/// node up to a row ahead (a short run of a wide sheet, as the treecode's near fields have).
-#[inline(always)]
-fn short_run_lanes<R: Real, const L: usize>(
-    v: &mut NodeVectors<R>,
-    grid: &VortexGrid,
-    lanes: std::ops::Range<usize>,
-    run: &std::ops::Range<usize>,
-    target: R::Target,
-    rc2: R,
-) -> [[R; L]; 3] {
-    let (first, n) = (lanes.start, lanes.len());
-    // Scratch entries 0..across hold nodes first.., entries across.. the nodes a row on.
-    let across = n + L;
-    assert!(
-        grid.holds(first + grid.cols + n, first + n)
-            && grid.holds(first + across, first + n)
-            && v.holds(across + n)
-            && n.is_multiple_of(L),
-        "short run within its arrays"
-    );
-    let mut acc = [[R::ZERO; L]; 3];
-    // SAFETY: every node index is below first + max(across, cols + n), every scratch entry below
-    // across + n, every slot below first + n (asserted).
-    unsafe {
-        for at in (0..across).step_by(L) {
-            v.fill_lanes::<L>(grid, first + at, at, target);
-        }
-        for at in (0..n).step_by(L) {
-            v.fill_lanes::<L>(grid, first + grid.cols + at, across + at, target);
-        }
-        for at in (0..n).step_by(L) {
-            let k = first + at;
-            if k < run.start || k + L > run.end {
-                accumulate_slots::<R, L, true>(v, grid, at, across, k, run, rc2, &mut acc);
-            } else {
-                accumulate_slots::<R, L, false>(v, grid, at, across, k, run, rc2, &mut acc);
-            }
-        }
-    }
-    acc
-}
-
 /// Add the lane sums `acc` into `total` and clear them. For `f64` without per-block carries this
 /// happens once, onto zeros, so the sum is exactly the lanes'.
 #[inline(always)]
-fn carry_lanes<R: Real, const L: usize>(acc: &mut [[R; L]; 3], total: &mut [[f64; L]; 3]) {
+pub(super) fn carry_lanes<R: Real, const L: usize>(
+    acc: &mut [[R; L]; 3],
+    total: &mut [[f64; L]; 3],
+) {
     for (a, t) in acc.iter_mut().zip(total.iter_mut()) {
         for (a, t) in a.iter_mut().zip(t.iter_mut()) {
             *t += a.to_f64();
@@ -577,56 +527,37 @@ macro_rules! grid_loop_for {
         /// The caller must have checked that the CPU has these features.
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $features)]
-        unsafe fn $name<R: Real, const L: usize, const PARTIAL_LANES: bool>(
+        unsafe fn $name<R: Real, const L: usize>(
             v: &mut NodeVectors<R>,
             grids: &[VortexGrid],
-            runs: &[SlotRun],
             p: [f64; 3],
             rc2: f64,
         ) -> [f64; 3] {
-            grid_velocity_at_portable::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v)
+            grid_velocity_at_portable::<R, L>(grids, p, rc2, v)
         }
     };
 }
 grid_loop_for!(grid_velocity_at_avx2, "avx2,fma");
 grid_loop_for!(grid_velocity_at_avx512, "avx512f,avx2,fma");
 
-/// Velocity (m/s) at `p` (m) from the edges of `runs` of `grids`, with the squared core radius
-/// `rc2` (m^2), on the widest instruction set (bit-identical on all): the treecode's near field.
-/// The node vectors go to the scratch `v`.
-pub(in crate::vlm) fn grid_runs_velocity_at<R: Real, const L: usize>(
-    p: [f64; 3],
-    grids: &[VortexGrid],
-    runs: &[SlotRun],
-    rc2: f64,
-    v: &mut NodeVectors<R>,
-) -> [f64; 3] {
-    grid_velocity_at::<R, L, true>(grids, runs, p, rc2, v, Isa::detect())
-}
-
-/// Velocity at one point from `runs` of `grids`, on the instruction set `isa` (bit-identical on
-/// all).
+/// Velocity at one point from the edges of `grids`, on the instruction set `isa`
+/// (bit-identical on all).
 #[inline]
-pub(super) fn grid_velocity_at<R: Real, const L: usize, const PARTIAL_LANES: bool>(
+pub(super) fn grid_velocity_at<R: Real, const L: usize>(
     grids: &[VortexGrid],
-    runs: &[SlotRun],
     p: [f64; 3],
     rc2: f64,
     v: &mut NodeVectors<R>,
     isa: Isa,
 ) -> [f64; 3] {
     match isa {
-        Isa::Portable => grid_velocity_at_portable::<R, L, PARTIAL_LANES>(grids, runs, p, rc2, v),
+        Isa::Portable => grid_velocity_at_portable::<R, L>(grids, p, rc2, v),
         // SAFETY: `Isa::detect` returns Avx2 only when the CPU has AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe {
-            grid_velocity_at_avx2::<R, L, PARTIAL_LANES>(v, grids, runs, p, rc2)
-        },
+        Isa::Avx2 => unsafe { grid_velocity_at_avx2::<R, L>(v, grids, p, rc2) },
         // SAFETY: `Isa::detect` returns Avx512 only when the CPU has AVX-512F, AVX2 and FMA.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe {
-            grid_velocity_at_avx512::<R, L, PARTIAL_LANES>(v, grids, runs, p, rc2)
-        },
+        Isa::Avx512 => unsafe { grid_velocity_at_avx512::<R, L>(v, grids, p, rc2) },
     }
 }
 
@@ -674,12 +605,11 @@ pub(super) fn accumulate_grids<R: Real, const L: usize>(
     parallel: bool,
 ) {
     let (rc2, isa) = (core_radius_m * core_radius_m, Isa::detect());
-    let runs = whole_grids(grids);
     accumulate(
         points,
         out,
         parallel,
         || NodeVectors::<R>::for_grids(grids),
-        |scratch, p| grid_velocity_at::<R, L, false>(grids, &runs, p, rc2, scratch, isa),
+        |scratch, p| grid_velocity_at::<R, L>(grids, p, rc2, scratch, isa),
     );
 }

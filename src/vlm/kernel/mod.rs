@@ -33,6 +33,7 @@
 
 mod grid;
 mod grid_sum;
+mod run_sum;
 mod segments;
 #[cfg(test)]
 mod tests;
@@ -41,9 +42,8 @@ pub use grid::VortexGrid;
 pub use grid_sum::{
     add_grid_induced_velocity, add_grid_induced_velocity_in, Precision, SINGLE_PRECISION_TOLERANCE,
 };
-pub(in crate::vlm) use grid_sum::{
-    grid_runs_velocity_at, NodeVectors, Real, SlotRun, SINGLE_LANES,
-};
+pub(in crate::vlm) use grid_sum::{Real, SlotRun, SINGLE_LANES};
+pub(in crate::vlm) use run_sum::{runs_velocity_at_lanes, RowNodeVectors, TargetPoints};
 pub use segments::{add_induced_velocity, unit_segment_velocity, SegmentSet};
 
 use rayon::prelude::*;

@@ -2,6 +2,7 @@
 
 use super::grid::*;
 use super::grid_sum::*;
+use super::run_sum::*;
 use super::segments::*;
 use super::*;
 
@@ -192,45 +193,83 @@ fn grid_kernel_equals_the_segment_list_of_the_same_rings() {
     }
 }
 
-#[test]
-fn runs_that_tile_the_grids_sum_to_the_whole() {
-    // Runs that start and end inside lanes, in both precisions: each slot counts once.
+/// The grids of the run tests: a wavy sheet, its mirror image and a wider sheet (each its own
+/// row cache), with runs that start and end inside rows and lanes and cross rows, in grid and
+/// slot order; the runs tile every grid.
+fn grids_in_runs() -> (Vec<VortexGrid>, Vec<SlotRun>) {
     let grid = wavy_grid(true);
-    let grids = [grid.clone(), grid.mirror_image()];
-    let slots = grid.rows() * grid.cols();
-    let cuts = [0, 5, 21, 22, 40, slots];
-    let runs: Vec<SlotRun> = (0..2)
-        .flat_map(|g| {
-            cuts.windows(2).map(move |c| SlotRun {
+    let wide = far_wake(5, 0.5).0;
+    let cuts = |g: &VortexGrid| {
+        let slots = g.rows() * g.cols();
+        [0, 5, 21, 22, 40, slots - 3, slots]
+    };
+    let grids = vec![grid.clone(), grid.mirror_image(), wide];
+    let runs = (grids.iter().enumerate())
+        .flat_map(|(g, grid)| {
+            let cuts = cuts(grid);
+            (0..cuts.len() - 1).map(move |c| SlotRun {
                 grid: g,
-                slots: c[0]..c[1],
+                slots: cuts[c]..cuts[c + 1],
             })
         })
         .collect();
+    (grids, runs)
+}
+
+/// The velocity at `points` from `runs` of `grids`, targets in lanes of `L`, on the widest
+/// instruction set (`widest`) or the portable build.
+fn runs_velocity<R: Real, const L: usize>(
+    grids: &[VortexGrid],
+    runs: &[SlotRun],
+    points: &[[f64; 3]],
+    widest: bool,
+) -> Vec<[f64; 3]> {
+    let mut scratch = RowNodeVectors::<R, L>::default();
+    let mut out = Vec::new();
+    for lane in points.chunks(L) {
+        let targets = TargetPoints::<R, L>::of(lane);
+        let v = if widest {
+            on_widest_instruction_set(
+                #[inline(always)]
+                || runs_velocity_at_lanes(grids, runs, &targets, 1e-6, &mut scratch),
+            )
+        } else {
+            runs_velocity_at_lanes(grids, runs, &targets, 1e-6, &mut scratch)
+        };
+        out.extend((0..lane.len()).map(|l| [v[0][l], v[1][l], v[2][l]]));
+    }
+    out
+}
+
+#[test]
+fn runs_summed_with_targets_in_lanes_equal_the_grid_loop_on_every_instruction_set() {
+    let (grids, runs) = grids_in_runs();
     let points = grid_targets();
     let mut whole = vec![[0.0; 3]; points.len()];
     add_grid_induced_velocity(&grids, &points, 1e-3, &mut whole);
-    let by_runs = |single: bool| -> Vec<[f64; 3]> {
-        points
-            .iter()
-            .map(|&p| {
-                (runs.iter()).fold([0.0; 3], |sum, run| {
-                    let run = std::slice::from_ref(run);
-                    let v = if single {
-                        let mut scratch = NodeVectors::<f32>::for_grids(&grids);
-                        let sum = grid_runs_velocity_at::<f32, SINGLE_LANES>;
-                        sum(p, &grids, run, 1e-6, &mut scratch)
-                    } else {
-                        let mut scratch = NodeVectors::<f64>::for_grids(&grids);
-                        grid_runs_velocity_at::<f64, LANES>(p, &grids, run, 1e-6, &mut scratch)
-                    };
-                    std::array::from_fn(|d| sum[d] + v[d])
-                })
-            })
-            .collect()
-    };
-    assert_close(&by_runs(false), &whole, 1e-13, "double precision");
-    assert_close(&by_runs(true), &whole, 1e-5, "single precision");
+    let double = runs_velocity::<f64, LANES>(&grids, &runs, &points, true);
+    assert_close(&double, &whole, 1e-13, "double precision");
+    let single = runs_velocity::<f32, SINGLE_LANES>(&grids, &runs, &points, true);
+    assert_close(&single, &whole, 1e-5, "single precision");
+    // The same operations in the same order on every instruction set.
+    assert_eq!(
+        double,
+        runs_velocity::<f64, LANES>(&grids, &runs, &points, false)
+    );
+    assert_eq!(
+        single,
+        runs_velocity::<f32, SINGLE_LANES>(&grids, &runs, &points, false)
+    );
+}
+
+#[test]
+fn a_lane_of_one_target_repeats_it_in_every_lane() {
+    let (grids, runs) = grids_in_runs();
+    let p = grid_targets()[7];
+    let mut scratch = RowNodeVectors::<f64, LANES>::default();
+    let targets = TargetPoints::<f64, LANES>::of(&[p]);
+    let v = runs_velocity_at_lanes(&grids, &runs, &targets, 1e-6, &mut scratch);
+    assert!(v.iter().all(|d| d.iter().all(|&x| x == d[0])));
 }
 
 /// The grid loop in `R` with `L` lanes on `isa`, point by point.
@@ -240,10 +279,9 @@ fn grid_velocities_on<R: Real, const L: usize>(
     isa: Isa,
 ) -> Vec<[f64; 3]> {
     let mut scratch = NodeVectors::<R>::for_grids(grids);
-    let runs = whole_grids(grids);
     points
         .iter()
-        .map(|&p| grid_velocity_at::<R, L, false>(grids, &runs, p, 1e-4, &mut scratch, isa))
+        .map(|&p| grid_velocity_at::<R, L>(grids, p, 1e-4, &mut scratch, isa))
         .collect()
 }
 

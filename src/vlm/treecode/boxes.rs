@@ -2,6 +2,9 @@
 
 /// Most targets in a leaf of the target tree: whole lanes of both precisions.
 const TARGET_LEAF: usize = 32;
+/// Boxes are split after a multiple of this many targets (a single-precision lane), so that
+/// every leaf but the last fills whole lanes of the near-field kernel.
+const TARGET_LANE: usize = 16;
 
 /// One box of a tree: the items `begin..end` of the tree's order.
 #[derive(Clone, Debug)]
@@ -117,14 +120,15 @@ fn target_subtree(positions: &[[f64; 3]], order: &mut [usize], first: usize) -> 
             children: None,
         }];
     }
-    // Split along the longest side, at the median (ties by index). The coordinates are copied
-    // out first so that the selection compares contiguous keys.
+    // Split along the longest side, at the multiple of a lane nearest the median (ties by
+    // index). The coordinates are copied out first so that the selection compares contiguous
+    // keys.
     let (lo, hi) = bounds(order.iter().map(|&k| positions[k]));
     let axis = (0..3)
         .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
         .expect("three axes");
     let mut keyed: Vec<(f64, usize)> = order.iter().map(|&k| (positions[k][axis], k)).collect();
-    let mid = n / 2;
+    let mid = ((n / 2 + TARGET_LANE / 2) / TARGET_LANE * TARGET_LANE).max(TARGET_LANE);
     keyed.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     for (o, (_, k)) in order.iter_mut().zip(keyed) {
         *o = k;

@@ -7,7 +7,7 @@ use super::moments::Moments;
 use super::sources::SourceTree;
 use super::{norm, sub, TreeParameters};
 use crate::vlm::kernel::{
-    grid_runs_velocity_at, NodeVectors, Real, SlotRun, VortexGrid, INV_FOUR_PI,
+    runs_velocity_at_lanes, Real, RowNodeVectors, SlotRun, TargetPoints, VortexGrid, INV_FOUR_PI,
 };
 
 /// A far box with fewer segments than this is summed directly (measured no slower than its
@@ -32,20 +32,23 @@ pub(super) struct LeafScratch<R: Real, const L: usize> {
     near: Vec<usize>,
     /// The near boxes' slot runs, sorted and merged.
     pub(super) runs: Vec<SlotRun>,
-    /// The grid kernel's node vectors.
-    pub(super) nodes: NodeVectors<R>,
+    /// The node vectors of a run to a lane of targets.
+    nodes: RowNodeVectors<R, L>,
+    /// One lane of the leaf's target points.
+    lane: Vec<[f64; 3]>,
     /// The local series of the far boxes.
     local: LocalScratch<R, L>,
 }
 
 impl<R: Real, const L: usize> LeafScratch<R, L> {
-    pub(super) fn for_grids(grids: &[VortexGrid]) -> Self {
+    pub(super) fn new() -> Self {
         LeafScratch {
             stack: Vec::new(),
             far: Vec::new(),
             near: Vec::new(),
             runs: Vec::new(),
-            nodes: NodeVectors::for_grids(grids),
+            nodes: RowNodeVectors::default(),
+            lane: Vec::with_capacity(L),
             local: LocalScratch::default(),
         }
     }
@@ -83,6 +86,7 @@ impl Field<'_> {
             near,
             runs,
             nodes,
+            lane,
             local,
         } = scratch;
         self.interactions(centre, radius, stack, far, near);
@@ -94,9 +98,14 @@ impl Field<'_> {
         merge_runs(runs);
         let rc2 = self.core_radius_m * self.core_radius_m;
         let members = &targets.order[node.begin..node.end];
-        for (o, &k) in out.iter_mut().zip(members) {
-            let p = targets.positions[k];
-            *o = grid_runs_velocity_at::<R, L>(p, self.grids, runs, rc2, nodes);
+        for (out, members) in out.chunks_mut(L).zip(members.chunks(L)) {
+            lane.clear();
+            lane.extend(members.iter().map(|&k| targets.positions[k]));
+            let points = TargetPoints::<R, L>::of(lane);
+            let v = runs_velocity_at_lanes(self.grids, runs, &points, rc2, nodes);
+            for (l, o) in out.iter_mut().enumerate() {
+                *o = [v[0][l], v[1][l], v[2][l]];
+            }
         }
 
         if far.is_empty() {

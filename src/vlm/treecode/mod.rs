@@ -316,15 +316,14 @@ fn tree_sum<R: Real, const L: usize>(field: &Field, targets: &TargetTree, out: &
         pieces.push((leaf, head));
         rest = tail;
     }
-    pieces.par_iter_mut().for_each_init(
-        || LeafScratch::<R, L>::for_grids(field.grids),
-        |scratch, (leaf, v)| {
+    pieces
+        .par_iter_mut()
+        .for_each_init(LeafScratch::<R, L>::new, |scratch, (leaf, v)| {
             on_widest_instruction_set(
                 #[inline(always)]
                 || field.at_leaf::<R, L>(targets, *leaf, scratch, v),
             );
-        },
-    );
+        });
     for (k, v) in targets.order.iter().zip(&velocity) {
         for d in 0..3 {
             out[*k][d] += v[d];
