@@ -1,5 +1,5 @@
 //! The velocity at a target leaf: far boxes by the local series (`local.rs`), near leaves by the
-//! grid kernel.
+//! kernel over slot runs with the leaf's targets in lanes.
 
 use super::boxes::TargetTree;
 use super::local::{LocalScratch, LocalTerms};
@@ -54,8 +54,8 @@ impl<R: Real, const L: usize> LeafScratch<R, L> {
     }
 }
 
-/// `runs` in order of grid and first slot, with runs that meet joined into one (fewer and longer
-/// runs fill more of the grid kernel's lanes).
+/// `runs` in order of grid and first slot, as the near-field kernel sums them (its node vectors
+/// are kept over two rows), with runs that meet joined into one.
 pub(super) fn merge_runs(runs: &mut Vec<SlotRun>) {
     runs.sort_unstable_by_key(|run| (run.grid, run.slots.start));
     runs.dedup_by(|next, kept| {

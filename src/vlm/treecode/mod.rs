@@ -9,9 +9,9 @@
 //! each [`VortexGrid`]'s edge slots are halved along the longer side (columns only at whole SIMD
 //! lanes) into patches of a few dozen segments, and the grids' subtrees are joined above them,
 //! in one pass in preorder without sorting. Each leaf keeps its patch as runs of consecutive
-//! slots, which is what the grid kernel sums. Targets
-//! go into a binary tree of boxes split at the median of the longest side, in leaves of a few
-//! dozen points. For every source box the moments of its vorticity about the box centre c are
+//! slots, which is what the near-field kernel sums. Targets go into a binary tree of boxes split
+//! near the median of the longest side (after whole lanes of 16 points), in leaves of 16 or 32
+//! points. For every source box the moments of its vorticity about the box centre c are
 //! formed once,
 //!
 //! ```text
@@ -31,9 +31,10 @@
 //! (2|n| - 1) sum_j R_j a_{n - e_j} + (|n| - 1) sum_j a_{n - 2e_j} = 0. Each target leaf walks the
 //! source tree once: a box whose radius, plus the leaf's, is at most `theta` times the distance
 //! between their centres is far; other boxes are opened, and leaves that are near are summed
-//! directly, by the exact regularized law of the direct sum itself: the grid kernel of
-//! [`super::kernel`] over the near leaves' slot runs (sorted and joined where they meet, so that a
-//! near field along a narrow sheet is one long run per grid). The far boxes are not evaluated at
+//! directly, by the exact regularized law of the direct sum itself, evaluated as the grid kernel
+//! of [`super::kernel`] evaluates each pair, over the near leaves' slot runs (sorted and joined
+//! where they meet) with the leaf's targets in the SIMD lanes: each node's vectors to a lane of
+//! targets are computed once and kept over two rows, about one node per slot. The far boxes are not evaluated at
 //! every target: their series are translated into one local Taylor series about the leaf's centre
 //! (`local.rs`, one translation per far box and leaf, in double precision), which each target
 //! then evaluates. The error falls as theta^(p + 1); the order and theta come from the relative
@@ -177,7 +178,7 @@ const fn row(tightest: f64, theta: f64, order: usize, core_clearance: f64) -> To
 /// chord core of the peer cases, so far that from 1e-6 on the treecode is no faster than the
 /// direct sum; with the 1e-4 chord core of most case files the clearance costs nothing).
 pub const TOLERANCE_TABLE: [ToleranceRow; 6] = [
-    row(1e-3, 0.5, 4, 30.0),
+    row(1e-3, 0.45, 4, 30.0),
     ToleranceRow {
         large: TreeParameters {
             theta: 0.35,

@@ -13,8 +13,8 @@ const COLUMN_BAND: usize = 8;
 /// The tree of the source segments: each grid split into patches of its edge slots (rows x
 /// columns, halved along the longer side), the grids joined above them. The structure of the
 /// sheets gives compact boxes without sorting: building it is one pass over the segments, in
-/// preorder. Each leaf keeps its patch as runs of consecutive slots, for the grid kernel's direct
-/// sums.
+/// preorder. Each leaf keeps its patch as runs of consecutive slots, for the near-field kernel's
+/// direct sums.
 pub(super) struct SourceTree {
     pub(super) boxes: Boxes,
     /// The segments in tree order: box `s` holds `segments[begin..end]` (for the moments).
@@ -139,9 +139,8 @@ impl SourceBuilder<'_> {
     }
 }
 
-/// A rectangle of the edge slots of grid number `grid`. Its columns start on a whole lane of the
-/// single-precision kernel and are split only at whole lanes, so that its rows are runs of the
-/// grid kernel that fill its lanes (full-width rows are one run).
+/// A rectangle of the edge slots of grid number `grid`. Its columns start on a multiple of
+/// [`COLUMN_BAND`] and are split only there (full-width rows are one run).
 #[derive(Clone)]
 struct Patch {
     pub(super) grid: usize,
