@@ -6,7 +6,8 @@
 //! with the slots in lanes each run wastes its partial end lanes and computes the node vectors a
 //! whole row ahead (about three per slot on the AR 8 wake). Here the lanes hold the leaf's
 //! target points instead: each slot's two edges are evaluated against a lane of targets, and each
-//! node's vectors to the lane are computed once for exactly the nodes the run's edges reach.
+//! node's vectors to the lane are computed once and kept over two rows (the runs come in
+//! row-major order), about one node per slot.
 //! Every pair is evaluated by the same formula as in the grid loop ([`edge_kernel`], node vectors
 //! by [`Real::node_lanes`]'s arithmetic), so only the order of the sum differs.
 
@@ -50,9 +51,7 @@ impl<R: Real, const L: usize> TargetPoints<R, L> {
         }
         lane
     }
-}
 
-impl<R: Real, const L: usize> TargetPoints<R, L> {
     /// The vectors r = P - node (m) from the node with coordinates `node` (each as its (high,
     /// low) parts) to the lane's points, and their lengths, as lanes [x, y, z, |r|] (the
     /// arithmetic of [`Real::node_lanes`]).
