@@ -29,8 +29,8 @@
 //! The module is in five parts: `segments.rs` (the segment list [`SegmentSet`] and its loop),
 //! `grid.rs` (the node-based storage of a lattice, [`VortexGrid`]), `grid_sum.rs` (the grid loop
 //! in both [`Precision`]s), `run_sum.rs` (the same law over runs of a grid's slots with the target
-//! points in the lanes: the treecode's near fields) and this file (the choice of instruction set at run time and the
-//! distribution of target points over threads).
+//! points in the lanes: the treecode's near fields) and this file (the choice of instruction set
+//! at run time and the distribution of target points over threads).
 
 mod grid;
 mod grid_sum;

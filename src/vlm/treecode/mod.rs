@@ -34,10 +34,10 @@
 //! directly, by the exact regularized law of the direct sum itself, evaluated as the grid kernel
 //! of [`super::kernel`] evaluates each pair, over the near leaves' slot runs (sorted and joined
 //! where they meet) with the leaf's targets in the SIMD lanes: each node's vectors to a lane of
-//! targets are computed once and kept over two rows, about one node per slot. The far boxes are not evaluated at
-//! every target: their series are translated into one local Taylor series about the leaf's centre
-//! (`local.rs`, one translation per far box and leaf, in double precision), which each target
-//! then evaluates. The error falls as theta^(p + 1); the order and theta come from the relative
+//! targets are computed once and kept over two rows, about one node per slot. The far boxes are
+//! not evaluated at every target: their series are translated into one local Taylor series about
+//! the leaf's centre (`local.rs`, one translation per far box and leaf, in the sum's precision),
+//! which each target then evaluates. The error falls as theta^(p + 1); the order and theta come from the relative
 //! tolerance and the sheets' size ([`TreeParameters::for_tolerance`], measured: the error is
 //! max |v_tree - v_direct| / max |v_direct| over all targets).
 //!
