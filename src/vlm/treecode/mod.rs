@@ -37,9 +37,9 @@
 //! targets are computed once and kept over two rows, about one node per slot. The far boxes are
 //! not evaluated at every target: their series are translated into one local Taylor series about
 //! the leaf's centre (`local.rs`, one translation per far box and leaf, in the sum's precision),
-//! which each target then evaluates. The error falls as theta^(p + 1); the order and theta come from the relative
-//! tolerance and the sheets' size ([`TreeParameters::for_tolerance`], measured: the error is
-//! max |v_tree - v_direct| / max |v_direct| over all targets).
+//! which each target then evaluates. The error falls as theta^(p + 1); the order and theta come
+//! from the relative tolerance and the sheets' size ([`TreeParameters::for_tolerance`], measured:
+//! the error is max |v_tree - v_direct| / max |v_direct| over all targets).
 //!
 //! Both sums run in the precision [`UvlmConfig::summation_precision`] asks: coordinates relative
 //! to a box centre are formed in `f64` and then rounded, so a single-precision sum loses nothing
