@@ -79,19 +79,20 @@ use sources::SourceTree;
 /// From this many segment-target pairs on the treecode is used whatever the sheets' shape
 /// (measured at the default tolerance in single precision, `uvlm-fmu bench --treecode`,
 /// docs/performance.md): on rolled-up wakes of 1e4 segments it is 3 times faster than the direct
-/// sum at 5e7 pairs, while on the AR 8 peer case's wake (1.1e7 pairs at its last step, 9 core
-/// clearances long with its 0.03 chord core) it was no faster.
+/// sum at 5e7 pairs.
 pub const CROSSOVER_PAIRS: f64 = 3.0e7;
 
 /// The crossover of sheets that extend over at least [`LONG_SHEETS_CLEARANCES`] core
-/// clearances, most of them then far from any target: the AR 4 peer case's wake from step 113 on
-/// (3.4e6 pairs, 15 clearances) ran 12 % faster with the tree. Shorter sheets stay direct below
-/// [`CROSSOVER_PAIRS`], where the clearance keeps most of them near.
+/// clearances, enough of them then far from any target: the AR 4 peer case's wake from step 113
+/// on (3.4e6 pairs, 16 to 28 clearances) ran 12 % faster with the tree, the AR 8 case's from step
+/// 60 on (4.7e6 to 1.2e7 pairs, 6.4 to 8.7 clearances) 15 % faster. Shorter sheets stay direct
+/// below [`CROSSOVER_PAIRS`], where the clearance keeps most of them near.
 pub const CROSSOVER_PAIRS_LONG_SHEETS: f64 = 3.0e6;
 
 /// Extent (diagonal of the sheets' bounding box), in core clearances
-/// ([`TreeParameters::core_clearance`] core radii), from which sheets count as long.
-pub const LONG_SHEETS_CLEARANCES: f64 = 12.0;
+/// ([`TreeParameters::core_clearance`] core radii), from which sheets count as long: the AR 8
+/// peer case's wake is at 6.4 clearances when it reaches [`FEWEST_TREE_TARGETS`] nodes.
+pub const LONG_SHEETS_CLEARANCES: f64 = 6.0;
 
 /// Fewest targets for the treecode under [`WakeSummation::Auto`]: building the source tree and
 /// its moments costs about as much as summing a few hundred targets directly (the control points
