@@ -5,10 +5,15 @@ use super::{norm, segment_ends, sub};
 use crate::vlm::kernel::{SegmentSet, SlotRun, VortexGrid};
 
 /// Most edge slots in a leaf patch of the source tree (a slot holds up to two segments), unless
-/// the patch is one row narrower than two lanes.
+/// the patch is one row narrower than two [`COLUMN_BAND`]s.
 pub(super) const LEAF_SLOTS: usize = 32;
-/// Columns of a patch are split at multiples of this many.
-const COLUMN_BAND: usize = 8;
+/// Columns of a patch are split at multiples of this many. The near field's kernel puts targets,
+/// not slots, in its lanes, so a run needs no alignment; a narrow band lets the strip behind a
+/// wing of few columns (9 and 17 node columns on the peer cases' semispans) halve across the span
+/// into boxes about as wide as long. Bands of 8 (the lanes of the former slot-lane near field)
+/// kept them full-width: the AR 8 case's last wake summed in 4.1-5.3 ms, against 3.3-3.4 ms with
+/// bands of 2 and 3.5-3.6 ms with 4 (errors at 1e-4: 7.7e-5 and 8.3e-5).
+const COLUMN_BAND: usize = 2;
 
 /// The tree of the source segments: each grid split into patches of its edge slots (rows x
 /// columns, halved along the longer side), the grids joined above them. The structure of the
@@ -149,7 +154,7 @@ struct Patch {
 }
 
 impl Patch {
-    /// Whether the columns can be halved at a whole lane, leaving at least a lane on each side.
+    /// Whether the columns can be halved at a band, leaving at least a band on each side.
     fn splits_columns(&self) -> bool {
         self.cols.len() >= 2 * COLUMN_BAND
     }
@@ -198,11 +203,11 @@ impl Patch {
                 part(mid_row..rows.end, cols),
             )
         } else {
-            // Whole lanes on the first side, at least one lane on the second.
-            let lane_col = cols.start + cols.len() / 2 / COLUMN_BAND * COLUMN_BAND;
+            // Whole bands on the first side, at least one band on the second.
+            let band_col = cols.start + cols.len() / 2 / COLUMN_BAND * COLUMN_BAND;
             (
-                part(rows.clone(), cols.start..lane_col),
-                part(rows, lane_col..cols.end),
+                part(rows.clone(), cols.start..band_col),
+                part(rows, band_col..cols.end),
             )
         }
     }
