@@ -83,21 +83,27 @@ use sources::SourceTree;
 pub const CROSSOVER_PAIRS: f64 = 3.0e7;
 
 /// The crossover of sheets that extend over at least [`LONG_SHEETS_CLEARANCES`] core
-/// clearances, enough of them then far from any target: the AR 4 peer case's wake from step 113
-/// on (3.4e6 pairs, 16 to 28 clearances) ran 12 % faster with the tree, the AR 8 case's from step
-/// 60 on (4.7e6 to 1.2e7 pairs, 6.4 to 8.7 clearances) 15 % faster. Shorter sheets stay direct
+/// clearances, enough of them then far from any target. Measured on the peer cases' own wakes
+/// (`peer_case_wake`, best of 40 sums each, the direct sum in single precision): the tree matched
+/// the direct sum on AR 4 after 60 to 70 steps (549 to 639 targets, 1.2e6 to 1.6e6 pairs) and on
+/// AR 8 after 35 to 40 (612 to 697 targets, 1.7e6 to 2.3e6 pairs), and was faster from there on
+/// (1.2 against 2.1 ms on AR 4 @ 100, 2.1 against 3.2 ms on AR 8 @ 60). With this crossover and
+/// [`FEWEST_TREE_TARGETS`] the AR 4 case takes the tree from about step 78 (was 113), 9 % faster
+/// (0.300-0.312 s against 0.331-0.345 s, minimums of seven solves, three alternating rounds);
+/// AR 8 from about step 39 (was 60), the same within the noise. Shorter sheets stay direct
 /// below [`CROSSOVER_PAIRS`], where the clearance keeps most of them near.
-pub const CROSSOVER_PAIRS_LONG_SHEETS: f64 = 3.0e6;
+pub const CROSSOVER_PAIRS_LONG_SHEETS: f64 = 2.0e6;
 
 /// Extent (diagonal of the sheets' bounding box), in core clearances
 /// ([`TreeParameters::core_clearance`] core radii), from which sheets count as long: the AR 8
-/// peer case's wake is at 6.4 clearances when it reaches [`FEWEST_TREE_TARGETS`] nodes.
-pub const LONG_SHEETS_CLEARANCES: f64 = 6.0;
+/// peer case's mirrored wake, 8 m across, is at 5 clearances from step 25 on, before it has
+/// [`FEWEST_TREE_TARGETS`] nodes.
+pub const LONG_SHEETS_CLEARANCES: f64 = 5.0;
 
 /// Fewest targets for the treecode under [`WakeSummation::Auto`]: building the source tree and
-/// its moments costs about as much as summing a few hundred targets directly (the control points
-/// and bound legs of a wing are summed directly).
-pub const FEWEST_TREE_TARGETS: usize = 1024;
+/// its moments costs about as much as summing a few hundred targets directly (0.4 to 0.6 ms on
+/// the peer cases' last wakes; the control points and bound legs of a wing are summed directly).
+pub const FEWEST_TREE_TARGETS: usize = 640;
 
 /// Opening angle and expansion order of the treecode.
 #[derive(Clone, Copy, Debug, PartialEq)]
