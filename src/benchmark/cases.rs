@@ -185,17 +185,14 @@ impl PeerCase {
         Ok((result, loads.generalized_forces.clone()))
     }
 
-    /// Solves the case `repeats` times (at least once); returns the median wall time and the
+    /// Solves the case `repeats` times (at least once); returns every wall time (s) and the
     /// final CL / (2 pi alpha) (identical in every repetition).
-    pub fn solve(&self, repeats: usize) -> anyhow::Result<CaseResult> {
+    pub fn solve_times(&self, repeats: usize) -> anyhow::Result<(Vec<f64>, f64)> {
         let runs = (0..repeats.max(1))
             .map(|_| self.solve_once())
             .collect::<anyhow::Result<Vec<_>>>()?;
         let cl_ratio = runs[0].cl_ratio;
-        Ok(CaseResult {
-            wall_s: super::median(runs.iter().map(|r| r.wall_s).collect()),
-            cl_ratio,
-        })
+        Ok((runs.iter().map(|r| r.wall_s).collect(), cl_ratio))
     }
 }
 

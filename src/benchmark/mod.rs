@@ -162,41 +162,64 @@ pub fn run(
         ));
         records.push(kernel_record(&rate));
     }
-    let mut ours = Vec::new();
+    let mut times = Vec::new();
+    let mut cl_ratios = Vec::new();
     for case in &options.cases {
-        let result = case.solve(options.repeats)?;
+        let (runs, cl_ratio) = case.solve_times(options.repeats)?;
         progress(&format!(
             "{} ({} wake): {:.3} s, CL/(2 pi alpha) = {:.4}",
             case.name(),
             case.wake,
-            result.wall_s,
-            result.cl_ratio
+            median(runs.clone()),
+            cl_ratio
         ));
-        ours.push(case_record(
-            case,
-            "uvlm-fmu",
-            result.wall_s,
-            result.cl_ratio,
-        ));
+        times.push(runs);
+        cl_ratios.push(cl_ratio);
     }
-    if let Some(peer) = &options.peer {
-        progress("running the PteraSoftware peer (minutes) ...");
-        let peer_results = peer.run(&options.cases)?;
-        for (record, theirs) in ours.iter_mut().zip(&peer_results) {
-            compare(record, theirs);
+    let peer_results = match &options.peer {
+        Some(peer) => {
+            progress("running the PteraSoftware peer (minutes) ...");
+            let results = peer.run(&options.cases)?;
+            // The machine's speed drifts over the minutes the peer takes: our cases are solved
+            // again after it, so that our median spans the same period as the peer's solves.
+            for (case, runs) in options.cases.iter().zip(&mut times) {
+                let (after, _) = case.solve_times(options.repeats)?;
+                progress(&format!(
+                    "{} ({} wake) after the peer: {:.3} s",
+                    case.name(),
+                    case.wake,
+                    median(after.clone())
+                ));
+                runs.extend(after);
+            }
+            Some(results)
         }
-        records.extend(ours);
-        records.extend(
-            options
-                .cases
-                .iter()
-                .zip(&peer_results)
-                .map(|(case, theirs)| {
-                    case_record(case, &theirs.peer, theirs.wall_s, theirs.cl_ratio)
-                }),
-        );
-    } else {
-        records.extend(ours);
+        None => None,
+    };
+    let mut ours: Vec<BenchRecord> = options
+        .cases
+        .iter()
+        .zip(times)
+        .zip(cl_ratios)
+        .map(|((case, runs), cl_ratio)| case_record(case, "uvlm-fmu", median(runs), cl_ratio))
+        .collect();
+    match peer_results {
+        Some(peer_results) => {
+            for (record, theirs) in ours.iter_mut().zip(&peer_results) {
+                compare(record, theirs);
+            }
+            records.extend(ours);
+            records.extend(
+                options
+                    .cases
+                    .iter()
+                    .zip(&peer_results)
+                    .map(|(case, theirs)| {
+                        case_record(case, &theirs.peer, theirs.wall_s, theirs.cl_ratio)
+                    }),
+            );
+        }
+        None => records.extend(ours),
     }
     if let Some(treecode) = &options.treecode {
         records.extend(treecode_records(options, treecode, &mut progress)?);

@@ -13,7 +13,7 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Also run the PteraSoftware 5.1.0 peer on the same cases and print speed ratios and
-    /// CL differences.
+    /// CL differences (our cases are solved before and after the peer, the median over both).
     #[arg(long)]
     peer: bool,
     /// Python interpreter that can import pterasoftware (a venv made from
