@@ -86,7 +86,7 @@ pub const CROSSOVER_PAIRS: f64 = 3.0e7;
 /// clearances, enough of them then far from any target. Measured on the peer cases' own wakes
 /// (`peer_case_wake`, best of 40 sums each, the direct sum in single precision): the tree matched
 /// the direct sum on AR 4 after 60 to 70 steps (549 to 639 targets, 1.2e6 to 1.6e6 pairs) and on
-/// AR 8 after 35 to 40 (612 to 697 targets, 1.7e6 to 2.3e6 pairs), and was faster from there on
+/// AR 8 after 35 to 40 (612 to 697 targets, 1.8e6 to 2.3e6 pairs), and was faster from there on
 /// (1.2 against 2.1 ms on AR 4 @ 100, 2.1 against 3.2 ms on AR 8 @ 60). With this crossover and
 /// [`FEWEST_TREE_TARGETS`] the AR 4 case takes the tree from about step 78 (was 113), 9 % faster
 /// (0.300-0.312 s against 0.331-0.345 s, minimums of seven solves, three alternating rounds);
