@@ -162,8 +162,8 @@ pub fn run(
         ));
         records.push(kernel_record(&rate));
     }
-    let mut times = Vec::new();
-    let mut cl_ratios = Vec::new();
+    // Every wall time of each case (s), and its final CL / (2 pi alpha).
+    let mut solves: Vec<(Vec<f64>, f64)> = Vec::new();
     for case in &options.cases {
         let (runs, cl_ratio) = case.solve_times(options.repeats)?;
         progress(&format!(
@@ -173,8 +173,7 @@ pub fn run(
             median(runs.clone()),
             cl_ratio
         ));
-        times.push(runs);
-        cl_ratios.push(cl_ratio);
+        solves.push((runs, cl_ratio));
     }
     let peer_results = match &options.peer {
         Some(peer) => {
@@ -182,7 +181,7 @@ pub fn run(
             let results = peer.run(&options.cases)?;
             // The machine's speed drifts over the minutes the peer takes: our cases are solved
             // again after it, so that our median spans the same period as the peer's solves.
-            for (case, runs) in options.cases.iter().zip(&mut times) {
+            for (case, (runs, _)) in options.cases.iter().zip(&mut solves) {
                 let (after, _) = case.solve_times(options.repeats)?;
                 progress(&format!(
                     "{} ({} wake) after the peer: {:.3} s",
@@ -199,9 +198,8 @@ pub fn run(
     let mut ours: Vec<BenchRecord> = options
         .cases
         .iter()
-        .zip(times)
-        .zip(cl_ratios)
-        .map(|((case, runs), cl_ratio)| case_record(case, "uvlm-fmu", median(runs), cl_ratio))
+        .zip(solves)
+        .map(|(case, (runs, cl_ratio))| case_record(case, "uvlm-fmu", median(runs), cl_ratio))
         .collect();
     match peer_results {
         Some(peer_results) => {
