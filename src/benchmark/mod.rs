@@ -201,23 +201,22 @@ pub fn run(
         .zip(solves)
         .map(|(case, (runs, cl_ratio))| case_record(case, "uvlm-fmu", median(runs), cl_ratio))
         .collect();
-    match peer_results {
-        Some(peer_results) => {
-            for (record, theirs) in ours.iter_mut().zip(&peer_results) {
-                compare(record, theirs);
-            }
-            records.extend(ours);
-            records.extend(
-                options
-                    .cases
-                    .iter()
-                    .zip(&peer_results)
-                    .map(|(case, theirs)| {
-                        case_record(case, &theirs.peer, theirs.wall_s, theirs.cl_ratio)
-                    }),
-            );
+    if let Some(peer_results) = &peer_results {
+        for (record, theirs) in ours.iter_mut().zip(peer_results) {
+            compare(record, theirs);
         }
-        None => records.extend(ours),
+    }
+    records.extend(ours);
+    if let Some(peer_results) = peer_results {
+        records.extend(
+            options
+                .cases
+                .iter()
+                .zip(&peer_results)
+                .map(|(case, theirs)| {
+                    case_record(case, &theirs.peer, theirs.wall_s, theirs.cl_ratio)
+                }),
+        );
     }
     if let Some(treecode) = &options.treecode {
         records.extend(treecode_records(options, treecode, &mut progress)?);
