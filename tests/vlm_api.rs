@@ -1,7 +1,9 @@
 //! The coupling-facing API of the vortex-lattice solver: errors, state, consistency of loads.
 
 use uvlm_fmu::modeset::{Mode, ModeSet, MODE_SET_FORMAT_VERSION};
-use uvlm_fmu::vlm::{ShapeBasis, SurfaceSpec, UnsteadySolver, UvlmConfig, VlmError, WakeModel};
+use uvlm_fmu::vlm::{
+    ShapeBasis, SurfaceSpec, UnsteadySolver, UvlmConfig, VlmError, WakeModel, WakeSummation,
+};
 
 fn wing(span: f64, chord: f64, m: usize, n: usize) -> UvlmConfig {
     let mut c = UvlmConfig::single_wing(SurfaceSpec::rectangular(span, chord, m, n), 20.0, 1.2);
@@ -71,8 +73,17 @@ fn bad_input_names_the_cause() {
 
 #[test]
 fn a_clone_and_a_serialized_state_continue_bit_for_bit() {
+    // Direct sums, and the treecode, whose fields of the lattice a serialized state leaves out
+    // and the restored solver rebuilds.
+    for summation in [WakeSummation::Auto, WakeSummation::Tree] {
+        clone_and_serialized_state_continue_bit_for_bit(summation);
+    }
+}
+
+fn clone_and_serialized_state_continue_bit_for_bit(summation: WakeSummation) {
     let mut c = wing(3.0, 1.0, 3, 6);
     c.wake = WakeModel::Free;
+    c.wake_summation = summation;
     let mut s = UnsteadySolver::new(&c, rigid()).unwrap();
     let dt = 0.02;
     let motion = |t: f64| {
@@ -94,8 +105,9 @@ fn a_clone_and_a_serialized_state_continue_bit_for_bit() {
         restored.advance(dt, &q, &qd).unwrap();
         cloned.advance(dt, &q, &qd).unwrap();
     }
-    assert_eq!(s.loads(), restored.loads());
-    assert_eq!(s, cloned);
+    assert_eq!(s.loads(), restored.loads(), "{summation:?}");
+    assert_eq!(s, restored, "{summation:?}");
+    assert_eq!(s, cloned, "{summation:?}");
     assert!((s.time() - 9.0 * dt).abs() < 1e-12);
     assert!(s.loads().cl.is_finite() && s.loads().cl > 0.0);
 }

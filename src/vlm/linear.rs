@@ -38,6 +38,7 @@ use super::solver::{
     influence_matrix, lattice_grids, no_penetration_rhs, place, trailing_edge,
     unit_ring_normal_velocity, with_mirror_images, Placed,
 };
+use super::treecode::Sources;
 use super::wake::WakeSheet;
 use super::VlmError;
 use nalgebra::{Complex, DMatrix};
@@ -291,7 +292,7 @@ impl LinearizedLattice {
             .collect();
         // The steady reference: every wake row carries the trailing-edge circulation c, so
         // G0 = x0 + sum_r P_r c with (I - sum_r E P_r) c = E x0.
-        let mut x0 = no_penetration_rhs(config, &body, &placed, &[]);
+        let mut x0 = no_penetration_rhs(config, &body, &placed, Sources::Grids(&[]));
         influence.solve(&mut x0);
         let capacitance = shed_on_trailing_edge
             .iter()
@@ -630,7 +631,13 @@ impl<'a> LoadJacobians<'a> {
         let threshold = NEGLIGIBLE_CIRCULATION * config.freestream_m_s * body.reference_chord_m;
         let loaded = gamma0.iter().any(|g| g.abs() > threshold);
         let reference_grids = lattice_grids(config, body, placed, gamma0, wakes);
-        let velocity0 = leg_relative_velocity(config, body, &placed.view(), &reference_grids, &[]);
+        let velocity0 = leg_relative_velocity(
+            config,
+            body,
+            &placed.view(),
+            &reference_grids,
+            Sources::Grids(&[]),
+        );
         let zeros = vec![0.0; nb];
         let forces = |gamma: &[f64], rate: &[f64], velocity: &[[f64; 3]]| -> Vec<f64> {
             let view = placed.view();
@@ -698,12 +705,18 @@ impl<'a> LoadJacobians<'a> {
         jacobians.circulation = circulation;
         jacobians.motion_on_circulation =
             jacobians.motion_derivatives(wakes, travel_m, |_, placed, grids| {
-                no_penetration_rhs(config, body, placed, grids)
+                no_penetration_rhs(config, body, placed, Sources::Grids(grids))
             })?;
         if loaded {
             jacobians.direct =
                 jacobians.motion_derivatives(wakes, travel_m, |q, placed, grids| {
-                    let velocity = leg_relative_velocity(config, body, &placed.view(), grids, &[]);
+                    let velocity = leg_relative_velocity(
+                        config,
+                        body,
+                        &placed.view(),
+                        grids,
+                        Sources::Grids(&[]),
+                    );
                     let view = placed.view();
                     let loads =
                         compute_loads(config, body, basis, &view, gamma0, &zeros, &velocity, q);
@@ -725,7 +738,7 @@ impl<'a> LoadJacobians<'a> {
             gamma,
         } = self.reference;
         let view = placed.view();
-        let free = leg_relative_velocity(config, body, &view, &[], &[]);
+        let free = leg_relative_velocity(config, body, &view, &[], Sources::Grids(&[]));
         let zeros = vec![0.0; gamma.len()];
         let columns: Vec<Vec<f64>> = rings
             .par_iter()
@@ -734,7 +747,7 @@ impl<'a> LoadJacobians<'a> {
                 let grid = VortexGrid::from_rings(&nodes, 2, 1, &[1.0], false);
                 let grids = with_mirror_images(config, vec![grid]);
                 let induced: Vec<[f64; 3]> =
-                    leg_relative_velocity(config, body, &view, &grids, &[])
+                    leg_relative_velocity(config, body, &view, &grids, Sources::Grids(&[]))
                         .iter()
                         .zip(&free)
                         .map(|(v, f)| [v[0] - f[0], v[1] - f[1], v[2] - f[2]])

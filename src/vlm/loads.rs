@@ -17,7 +17,7 @@ use super::geometry::vec3::{add, cross, dot, norm, scale, sub};
 use super::geometry::BodyLattice;
 use super::kernel::{Precision, VortexGrid};
 use super::kinematics::ShapeBasis;
-use super::treecode::add_lattice_velocity;
+use super::treecode::{add_lattice_velocity, add_sources_velocity, Sources};
 use serde::{Deserialize, Serialize};
 
 /// Aerodynamic loads at the current time.
@@ -100,7 +100,7 @@ pub fn leg_relative_velocity(
     body: &BodyLattice,
     placed: &PlacedView<'_>,
     near: &[VortexGrid],
-    far: &[VortexGrid],
+    far: Sources<'_>,
 ) -> Vec<[f64; 3]> {
     let legs = bound_legs(body);
     let midpoints: Vec<[f64; 3]> = legs
@@ -122,7 +122,7 @@ pub fn leg_relative_velocity(
     // of |r|^2) would come back multiplied by 1 / r_c^2 instead of vanishing.
     add_lattice_velocity(config, Precision::Double, near, &midpoints, &mut velocity);
     let precision = config.summation_precision();
-    add_lattice_velocity(config, precision, far, &midpoints, &mut velocity);
+    add_sources_velocity(config, precision, far, &midpoints, &mut velocity);
     velocity
 }
 

@@ -40,6 +40,7 @@ pub mod nondim;
 pub mod root_loads;
 pub mod shedding;
 pub mod solver;
+mod step_fields;
 pub mod treecode;
 pub mod trefftz;
 pub mod validation;

@@ -17,12 +17,15 @@ use super::config::{UvlmConfig, WakeModel};
 use super::geometry::vec3::{add, dot, is_finite, mean4, norm, scale, sub};
 use super::geometry::{ring_area_normal, BodyLattice};
 use super::gust::GustField;
-use super::kernel::{add_grid_induced_velocity, unit_segment_velocity, VortexGrid};
+use super::kernel::{
+    add_grid_induced_velocity, add_grid_induced_velocity_in, unit_segment_velocity, VortexGrid,
+};
 use super::kinematics::ShapeBasis;
 use super::linalg::DenseLu;
 use super::loads::{compute_loads, leg_relative_velocity, Loads, PlacedView, NEAR_WAKE_RINGS};
 use super::shedding::shed_line_distance;
-use super::treecode::add_lattice_velocity;
+use super::step_fields::{CachedFields, StepFields, WakeFields};
+use super::treecode::{add_fields_velocity, add_sources_velocity, tree_parameters, Sources};
 use super::wake::WakeSheet;
 use super::VlmError;
 use rayon::prelude::*;
@@ -170,6 +173,9 @@ pub struct UnsteadySolver {
     /// How the last steady start relaxed its wake; `None` before any.
     #[serde(default)]
     steady_start: Option<SteadyStart>,
+    /// The treecode fields of the lattice, when the next convection sums them by the treecode.
+    #[serde(skip)]
+    fields: CachedFields,
 }
 
 impl UnsteadySolver {
@@ -218,8 +224,9 @@ impl UnsteadySolver {
             loads: Loads::default(),
             gust: None,
             steady_start: None,
+            fields: CachedFields::default(),
         };
-        solver.update_loads(&vec![0.0; n]);
+        solver.update_loads(&vec![0.0; n], None);
         Ok(solver)
     }
 
@@ -372,7 +379,8 @@ impl UnsteadySolver {
         self.earlier_gamma = None;
         self.at_rest = false;
         self.steady_start = Some(start);
-        self.update_loads(&rate);
+        self.fields = CachedFields::default();
+        self.update_loads(&rate, None);
         Ok(())
     }
 
@@ -426,9 +434,27 @@ impl UnsteadySolver {
         let points: Vec<[f64; 3]> = wakes.iter().flat_map(|w| w.nodes.iter().copied()).collect();
         let mut velocity = vec![[self.config.freestream_m_s, 0.0, 0.0]; points.len()];
         if self.config.wake == WakeModel::Free {
-            let grids = self.all_grids(&self.placed, &self.gamma, &self.wakes);
             let precision = self.config.summation_precision();
-            add_lattice_velocity(&self.config, precision, &grids, &points, &mut velocity);
+            let rc = self.config.core_radius_m;
+            let rebuilt;
+            let fields = match &self.fields.0 {
+                Some(fields) => Some(fields.as_ref()),
+                None => {
+                    rebuilt = (self.wake_fields(&self.placed, &self.wakes))
+                        .map(|wake| self.with_bound_fields(wake, &self.placed, &self.gamma));
+                    rebuilt.as_ref()
+                }
+            };
+            match fields {
+                Some(fields) => {
+                    let targets = fields.wake_nodes();
+                    add_fields_velocity(precision, &fields.all(), targets, rc, &mut velocity);
+                }
+                None => {
+                    let grids = self.all_grids(&self.placed, &self.gamma, &self.wakes);
+                    add_grid_induced_velocity_in(precision, &grids, &points, rc, &mut velocity);
+                }
+            }
             if let Some(gust) = &self.gust {
                 for (v, p) in velocity.iter_mut().zip(&points) {
                     v[2] += gust.vertical_velocity(p[0], self.time_s);
@@ -507,8 +533,16 @@ impl UnsteadySolver {
             None
         };
         let lu = influence.as_ref().unwrap_or(&self.influence);
-        let wake_grids = self.with_mirror_images(wakes.iter().map(WakeSheet::grid).collect());
-        let mut gamma = self.no_penetration_rhs(&placed, &wake_grids, self.time_s + dt)?;
+        let wake_fields = self.wake_fields(&placed, &wakes);
+        let wake_grids;
+        let wake = match &wake_fields {
+            Some(fields) => Sources::Fields(&fields.wake()),
+            None => {
+                wake_grids = self.with_mirror_images(wakes.iter().map(WakeSheet::grid).collect());
+                Sources::Grids(&wake_grids)
+            }
+        };
+        let mut gamma = self.no_penetration_rhs(&placed, wake, self.time_s + dt)?;
         lu.solve(&mut gamma);
         if let Some(k) = gamma.iter().position(|g| !g.is_finite()) {
             return Err(VlmError::WakeBlowUp(format!(
@@ -533,7 +567,10 @@ impl UnsteadySolver {
         self.q = q.to_vec();
         self.qdot = qdot.to_vec();
         self.time_s += dt;
-        self.update_loads(&rate);
+        let fields =
+            wake_fields.map(|wake| self.with_bound_fields(wake, &self.placed, &self.gamma));
+        self.update_loads(&rate, fields.as_ref());
+        self.fields = CachedFields(fields.map(std::sync::Arc::new));
         Ok(())
     }
 
@@ -560,10 +597,10 @@ impl UnsteadySolver {
     fn no_penetration_rhs(
         &self,
         placed: &Placed,
-        wake_grids: &[VortexGrid],
+        wake: Sources<'_>,
         time_s: f64,
     ) -> Result<Vec<f64>, VlmError> {
-        let mut rhs = no_penetration_rhs(&self.config, &self.body, placed, wake_grids);
+        let mut rhs = no_penetration_rhs(&self.config, &self.body, placed, wake);
         if let Some(gust) = &self.gust {
             let wash = gust.normal_wash(&placed.control_points, &placed.normals, time_s);
             for (r, w) in rhs.iter_mut().zip(wash) {
@@ -589,7 +626,32 @@ impl UnsteadySolver {
         with_mirror_images(&self.config, grids)
     }
 
-    fn update_loads(&mut self, gamma_rate: &[f64]) {
+    /// The treecode fields of `wakes` behind the wing at `placed`, when the convection of that
+    /// lattice takes the treecode (a free wake, as [`tree_parameters`] decides on the whole
+    /// lattice and the wake nodes); else `None`.
+    fn wake_fields(&self, placed: &Placed, wakes: &[WakeSheet]) -> Option<WakeFields> {
+        if self.config.wake != WakeModel::Free {
+            return None;
+        }
+        // The decision depends on the lattice's geometry, not on its circulations: the same
+        // before and after the solve.
+        let grids = self.all_grids(placed, &self.gamma, wakes);
+        let nodes = wakes.iter().map(|w| w.nodes.len()).sum();
+        let parameters = tree_parameters(&self.config, &grids, nodes)?;
+        Some(WakeFields::new(&self.config, wakes, parameters))
+    }
+
+    /// `wake` with the fields of the bound rings at `placed` with the circulations `gamma`.
+    fn with_bound_fields(&self, wake: WakeFields, placed: &Placed, gamma: &[f64]) -> StepFields {
+        let bound = (self.body.surfaces.iter())
+            .map(|layout| bound_grid(layout, placed, gamma))
+            .collect();
+        wake.with_bound(&self.config, bound)
+    }
+
+    /// The loads of the current lattice with the circulation rate `gamma_rate` (m^2/s^2), its far
+    /// part summed from `fields` when the step built them.
+    fn update_loads(&mut self, gamma_rate: &[f64], fields: Option<&StepFields>) {
         let (near, far) = loads_lattice_grids(
             &self.config,
             &self.body,
@@ -597,8 +659,12 @@ impl UnsteadySolver {
             &self.gamma,
             &self.wakes,
         );
+        let far = match fields {
+            Some(fields) => Sources::Fields(&fields.legs_far()),
+            None => Sources::Grids(&far),
+        };
         let view = self.placed.view();
-        let leg_velocity = leg_relative_velocity(&self.config, &self.body, &view, &near, &far);
+        let leg_velocity = leg_relative_velocity(&self.config, &self.body, &view, &near, far);
         let (loads, pressure_jump) = compute_loads(
             &self.config,
             &self.body,
@@ -698,7 +764,7 @@ impl UnsteadySolver {
             }
         }
         let lu = DenseLu::factor(n, matrix)?;
-        let mut gamma = self.no_penetration_rhs(placed, &[], self.time_s)?;
+        let mut gamma = self.no_penetration_rhs(placed, Sources::Grids(&[]), self.time_s)?;
         lu.solve(&mut gamma);
         if let Some(k) = gamma.iter().position(|g| !g.is_finite()) {
             return Err(VlmError::Singular(format!(
@@ -785,7 +851,7 @@ pub(super) fn no_penetration_rhs(
     config: &UvlmConfig,
     body: &BodyLattice,
     placed: &Placed,
-    grids: &[VortexGrid],
+    sources: Sources<'_>,
 ) -> Vec<f64> {
     let mut velocity = Vec::with_capacity(placed.control_points.len());
     for layout in &body.surfaces {
@@ -798,10 +864,10 @@ pub(super) fn no_penetration_rhs(
         }
     }
     let precision = config.summation_precision();
-    add_lattice_velocity(
+    add_sources_velocity(
         config,
         precision,
-        grids,
+        sources,
         &placed.control_points,
         &mut velocity,
     );
@@ -893,7 +959,7 @@ pub(super) fn with_mirror_images(
 }
 
 /// The mirror images of `grids` when the configuration is symmetric, else none.
-fn mirror_images(config: &UvlmConfig, grids: &[VortexGrid]) -> Vec<VortexGrid> {
+pub(super) fn mirror_images(config: &UvlmConfig, grids: &[VortexGrid]) -> Vec<VortexGrid> {
     if config.symmetry {
         grids.iter().map(VortexGrid::mirror_image).collect()
     } else {

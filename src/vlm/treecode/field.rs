@@ -3,24 +3,21 @@
 
 use super::boxes::TargetTree;
 use super::local::{LocalScratch, LocalTerms};
-use super::moments::Moments;
 use super::sources::SourceTree;
-use super::{norm, sub, TreeParameters};
+use super::{norm, sub, SourceField, TreeParameters};
 use crate::vlm::kernel::{
-    runs_velocity_at_lanes, Real, RowNodeVectors, SlotRun, TargetPoints, VortexGrid, INV_FOUR_PI,
+    runs_velocity_at_lanes, Real, RowNodeVectors, SlotRun, TargetPoints, INV_FOUR_PI,
 };
 
 /// A far box with fewer segments than this is summed directly (measured no slower than its
 /// translation into the local series: 4, 8 and 12 alike on rolled-up wakes of 1e5 segments).
 const FEWEST_EXPANDED: usize = 12;
 
-/// Everything a target leaf reads: the source tree with its segments and moments, and the terms
-/// of the local series.
+/// Everything a target leaf reads: the source fields (each a tree with its segments and
+/// moments) and the terms of the local series they share.
 pub(super) struct Field<'a> {
-    pub(super) grids: &'a [VortexGrid],
-    pub(super) sources: &'a SourceTree,
+    pub(super) parts: &'a [&'a SourceField],
     pub(super) local: &'a LocalTerms,
-    pub(super) moments: &'a Moments,
     pub(super) parameters: TreeParameters,
     pub(super) core_radius_m: f64,
 }
@@ -68,8 +65,8 @@ pub(super) fn merge_runs(runs: &mut Vec<SlotRun>) {
 }
 
 impl Field<'_> {
-    /// The velocity at the targets of `leaf` (tree order) into `out`: the direct sum of the near
-    /// source leaves, then the local series of the far boxes.
+    /// Add the velocity at the targets of `leaf` (tree order) to `out`: the direct sum of each
+    /// field's near source leaves, then one local series of every field's far boxes.
     #[inline(always)]
     pub(super) fn at_leaf<R: Real, const L: usize>(
         &self,
@@ -89,30 +86,49 @@ impl Field<'_> {
             lane,
             local,
         } = scratch;
-        self.interactions(centre, radius, stack, far, near);
-
-        runs.clear();
-        for &s in near.iter() {
-            runs.extend_from_slice(self.sources.runs_of(s));
-        }
-        merge_runs(runs);
         let rc2 = self.core_radius_m * self.core_radius_m;
         let members = &targets.order[node.begin..node.end];
-        for (out, members) in out.chunks_mut(L).zip(members.chunks(L)) {
-            lane.clear();
-            lane.extend(members.iter().map(|&k| targets.positions[k]));
-            let points = TargetPoints::<R, L>::of(lane);
-            let v = runs_velocity_at_lanes(self.grids, runs, &points, rc2, nodes);
-            for (l, o) in out.iter_mut().enumerate() {
-                *o = [v[0][l], v[1][l], v[2][l]];
+        let mut any_far = false;
+        self.local.clear_series(local);
+        for part in self.parts {
+            let sources = &part.sources;
+            interactions(
+                sources,
+                &self.parameters,
+                self.core_radius_m,
+                centre,
+                radius,
+                stack,
+                far,
+                near,
+            );
+            runs.clear();
+            for &s in near.iter() {
+                runs.extend_from_slice(sources.runs_of(s));
+            }
+            merge_runs(runs);
+            if !runs.is_empty() {
+                for (out, members) in out.chunks_mut(L).zip(members.chunks(L)) {
+                    lane.clear();
+                    lane.extend(members.iter().map(|&k| targets.positions[k]));
+                    let points = TargetPoints::<R, L>::of(lane);
+                    let v = runs_velocity_at_lanes(&part.grids, runs, &points, rc2, nodes);
+                    for (l, o) in out.iter_mut().enumerate() {
+                        for d in 0..3 {
+                            o[d] += v[d][l];
+                        }
+                    }
+                }
+            }
+            if !far.is_empty() {
+                (self.local).add_far_boxes::<R, L>(centre, far, sources, &part.moments, local);
+                any_far = true;
             }
         }
-
-        if far.is_empty() {
+        if !any_far {
             return;
         }
-        self.local
-            .translate::<R, L>(centre, far, self.sources, self.moments, local);
+        self.local.finish_series(local);
         for (o, &k) in out.iter_mut().zip(members) {
             let v = self
                 .local
@@ -122,40 +138,47 @@ impl Field<'_> {
             }
         }
     }
+}
 
-    /// The source boxes a target leaf (centre, radius in m) takes by expansion (`far`) and the
-    /// source leaves it sums directly (`near`), in tree order.
-    fn interactions(
-        &self,
-        centre: [f64; 3],
-        radius: f64,
-        stack: &mut Vec<usize>,
-        far: &mut Vec<usize>,
-        near: &mut Vec<usize>,
-    ) {
-        far.clear();
-        near.clear();
-        stack.clear();
-        stack.push(0);
-        let clearance = self.parameters.core_clearance * self.core_radius_m;
-        while let Some(s) = stack.pop() {
-            let source = &self.sources.boxes.nodes[s];
-            let distance = norm(sub(centre, source.centre()));
-            let reach = radius + source.radius();
-            if reach <= self.parameters.theta * distance && distance - reach >= clearance {
-                if source.len() >= FEWEST_EXPANDED {
-                    far.push(s);
-                } else {
-                    near.push(s);
-                }
-                continue;
+/// The boxes of `sources` a target leaf (centre, radius in m) takes by expansion (`far`) and
+/// the source leaves it sums directly (`near`), in tree order, by the opening angle and core
+/// clearance (`core_radius_m`, m) of `parameters`.
+#[allow(clippy::too_many_arguments)]
+fn interactions(
+    sources: &SourceTree,
+    parameters: &TreeParameters,
+    core_radius_m: f64,
+    centre: [f64; 3],
+    radius: f64,
+    stack: &mut Vec<usize>,
+    far: &mut Vec<usize>,
+    near: &mut Vec<usize>,
+) {
+    far.clear();
+    near.clear();
+    stack.clear();
+    if sources.boxes.nodes.is_empty() {
+        return;
+    }
+    stack.push(0);
+    let clearance = parameters.core_clearance * core_radius_m;
+    while let Some(s) = stack.pop() {
+        let source = &sources.boxes.nodes[s];
+        let distance = norm(sub(centre, source.centre()));
+        let reach = radius + source.radius();
+        if reach <= parameters.theta * distance && distance - reach >= clearance {
+            if source.len() >= FEWEST_EXPANDED {
+                far.push(s);
+            } else {
+                near.push(s);
             }
-            match source.children {
-                None => near.push(s),
-                Some([a, b]) => {
-                    stack.push(b);
-                    stack.push(a);
-                }
+            continue;
+        }
+        match source.children {
+            None => near.push(s),
+            Some([a, b]) => {
+                stack.push(b);
+                stack.push(a);
             }
         }
     }

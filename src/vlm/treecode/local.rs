@@ -128,13 +128,22 @@ impl<R: Real, const L: usize> Default for LocalScratch<R, L> {
 }
 
 impl LocalTerms {
-    /// The local series about `centre` (m) of the far boxes `far` of `sources` with `moments`,
-    /// into `scratch` (for [`LocalTerms::velocity_at`]): the translation in `R` with `L` far
-    /// boxes in SIMD lanes (the precision of the leaf's sum; coordinates relative to the boxes'
-    /// centres are formed in `f64`), the lanes summed in `f64`. Inlined into the caller's
-    /// instruction set, like everything of a leaf's sum.
+    /// Start a leaf's local series in `scratch`: no far box yet. A leaf's series is
+    /// [`LocalTerms::clear_series`], then [`LocalTerms::add_far_boxes`] for each source tree
+    /// with far boxes, then [`LocalTerms::finish_series`] before [`LocalTerms::velocity_at`].
     #[inline(always)]
-    pub(super) fn translate<R: Real, const L: usize>(
+    pub(super) fn clear_series<R: Real, const L: usize>(&self, scratch: &mut LocalScratch<R, L>) {
+        scratch.potential.clear();
+        (scratch.potential).resize(self.potential_count, [Lanes::splat(R::ZERO); 3]);
+        (scratch.moments).resize(self.moment_count, [Lanes::splat(R::ZERO); 3]);
+    }
+
+    /// Add to the local series about `centre` (m) in `scratch` the far boxes `far` of `sources`
+    /// with `moments`: the translation in `R` with `L` far boxes in SIMD lanes (the precision of
+    /// the leaf's sum; coordinates relative to the boxes' centres are formed in `f64`). Inlined
+    /// into the caller's instruction set, like everything of a leaf's sum.
+    #[inline(always)]
+    pub(super) fn add_far_boxes<R: Real, const L: usize>(
         &self,
         centre: [f64; 3],
         far: &[usize],
@@ -146,13 +155,8 @@ impl LocalTerms {
             coefficients,
             moments: lane_moments,
             potential,
-            sums,
-            velocity,
             ..
         } = scratch;
-        potential.clear();
-        potential.resize(self.potential_count, [Lanes::splat(R::ZERO); 3]);
-        lane_moments.resize(self.moment_count, [Lanes::splat(R::ZERO); 3]);
         for chunk in far.chunks(L) {
             // Lanes past the chunk's end repeat its last box with zero moments.
             let offsets: [[f64; 3]; L] = std::array::from_fn(|l| {
@@ -189,6 +193,18 @@ impl LocalTerms {
                 }
             }
         }
+    }
+
+    /// The series' terms from the far boxes added since [`LocalTerms::clear_series`]: the lanes
+    /// summed in `f64`, for [`LocalTerms::velocity_at`].
+    #[inline(always)]
+    pub(super) fn finish_series<R: Real, const L: usize>(&self, scratch: &mut LocalScratch<R, L>) {
+        let LocalScratch {
+            potential,
+            sums,
+            velocity,
+            ..
+        } = scratch;
         // B summed over the lanes, then V_m = sum_j (m_j + 1) e_j x B_{m + e_j}.
         sums.clear();
         sums.extend(potential.iter().map(|b| -> [f64; 3] {
@@ -208,7 +224,7 @@ impl LocalTerms {
         }));
     }
 
-    /// The series of the last [`LocalTerms::translate`] at `h` = target - centre (m): the far
+    /// The series of the last [`LocalTerms::finish_series`] at `h` = target - centre (m): the far
     /// boxes' velocity there, without 1 / (4 pi).
     #[inline(always)]
     pub(super) fn velocity_at<R: Real, const L: usize>(

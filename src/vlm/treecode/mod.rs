@@ -1,9 +1,12 @@
 //! The Biot-Savart sum of a large wake in O(N log N): a Barnes-Hut treecode with Cartesian
 //! multipole moments of the vortex segments.
 //!
-//! The solver sums every step's Biot-Savart velocities through [`add_lattice_velocity`]: at the
-//! wake nodes (the free-wake convection), at the control points (the wake's normal wash) and at
-//! the bound legs' midpoints (the loads); small problems stay on the direct kernel.
+//! The solver sums every step's Biot-Savart velocities at the wake nodes (the free-wake
+//! convection), at the control points (the wake's normal wash) and at the bound legs' midpoints
+//! (the loads). When the convection takes the treecode, the step's lattice is built into
+//! [`SourceField`]s once and all three sums walk them ([`add_fields_velocity`], see
+//! `vlm/step_fields.rs`); otherwise each sum goes through [`add_lattice_velocity`], and small
+//! problems stay on the direct kernel.
 //!
 //! Sources (the vortex segments, mirror images included) keep the structure of their sheets:
 //! each [`VortexGrid`]'s edge slots are halved along the longer side (columns only at whole SIMD
@@ -102,7 +105,8 @@ pub const LONG_SHEETS_CLEARANCES: f64 = 5.0;
 
 /// Fewest targets for the treecode under [`WakeSummation::Auto`]: building the source tree and
 /// its moments costs about as much as summing a few hundred targets directly (0.4 to 0.6 ms on
-/// the peer cases' last wakes; the control points and bound legs of a wing are summed directly).
+/// the peer cases' last wakes). A wing's few hundred control points and bound legs take the
+/// treecode only through the fields the convection's decision built (`vlm/step_fields.rs`).
 pub const FEWEST_TREE_TARGETS: usize = 640;
 
 /// Opening angle and expansion order of the treecode.
@@ -203,9 +207,7 @@ pub const TOLERANCE_TABLE: [ToleranceRow; 6] = [
 /// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, in
 /// `precision` (the solver passes [`UvlmConfig::summation_precision`] where single precision is
 /// safe), as `config` asks (its core radius, `wake_tolerance` and `wake_summation`): the treecode
-/// where the tolerance allows it and, for [`WakeSummation::Auto`], the problem has at least
-/// [`FEWEST_TREE_TARGETS`] targets and [`CROSSOVER_PAIRS`] segment-target pairs
-/// ([`CROSSOVER_PAIRS_LONG_SHEETS`] for long sheets); else the direct kernel
+/// when [`tree_parameters`] gives it parameters, else the direct kernel
 /// ([`add_grid_induced_velocity_in`]).
 ///
 /// # Panics
@@ -217,16 +219,7 @@ pub fn add_lattice_velocity(
     points: &[[f64; 3]],
     out: &mut [[f64; 3]],
 ) {
-    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
-    let parameters = || TreeParameters::for_tolerance(config.wake_tolerance, segments);
-    let tree = match config.wake_summation {
-        WakeSummation::Direct => None,
-        WakeSummation::Auto => {
-            parameters().filter(|p| pays(grids, segments, points.len(), config.core_radius_m, p))
-        }
-        WakeSummation::Tree => parameters(),
-    };
-    match tree {
+    match tree_parameters(config, grids, points.len()) {
         None => add_grid_induced_velocity_in(precision, grids, points, config.core_radius_m, out),
         Some(parameters) => {
             add_tree_induced_velocity(
@@ -238,6 +231,59 @@ pub fn add_lattice_velocity(
                 out,
             );
         }
+    }
+}
+
+/// Vortex lattices as a sum takes them: grids, summed as [`add_lattice_velocity`] chooses, or
+/// treecode fields already built ([`add_fields_velocity`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Sources<'a> {
+    /// Grids (m, m^2/s), the method chosen by the problem's size.
+    Grids(&'a [VortexGrid]),
+    /// Treecode fields built with one set of parameters.
+    Fields(&'a [&'a SourceField]),
+}
+
+/// Add to `out[i]` the velocity (m/s) induced at `points[i]` (m) by `sources` in `precision`,
+/// with the core radius of `config`.
+///
+/// # Panics
+/// If `points` and `out` differ in length (a programming error).
+pub fn add_sources_velocity(
+    config: &UvlmConfig,
+    precision: Precision,
+    sources: Sources<'_>,
+    points: &[[f64; 3]],
+    out: &mut [[f64; 3]],
+) {
+    match sources {
+        Sources::Grids(grids) => add_lattice_velocity(config, precision, grids, points, out),
+        Sources::Fields(fields) => {
+            let targets = Targets::new(points);
+            add_fields_velocity(precision, fields, &targets, config.core_radius_m, out);
+        }
+    }
+}
+
+/// The treecode's parameters for summing `grids` at `targets` points as `config` asks, or `None`
+/// for the direct sum: none for [`WakeSummation::Direct`] or a tolerance the treecode does not
+/// serve; for [`WakeSummation::Auto`] only when the problem has at least
+/// [`FEWEST_TREE_TARGETS`] targets and [`CROSSOVER_PAIRS`] segment-target pairs
+/// ([`CROSSOVER_PAIRS_LONG_SHEETS`] for long sheets). Depends on the grids' node positions and
+/// sizes, not on their circulations.
+pub fn tree_parameters(
+    config: &UvlmConfig,
+    grids: &[VortexGrid],
+    targets: usize,
+) -> Option<TreeParameters> {
+    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
+    let parameters = || TreeParameters::for_tolerance(config.wake_tolerance, segments);
+    match config.wake_summation {
+        WakeSummation::Direct => None,
+        WakeSummation::Auto => {
+            parameters().filter(|p| pays(grids, segments, targets, config.core_radius_m, p))
+        }
+        WakeSummation::Tree => parameters(),
     }
 }
 
@@ -265,6 +311,46 @@ fn pays(
     norm(sub(hi, lo)) >= LONG_SHEETS_CLEARANCES * clearance_m
 }
 
+/// Vortex sheets made ready for the treecode: their source tree and its multipole moments,
+/// built once and summed at any number of target sets ([`add_fields_velocity`]). The solver
+/// builds a step's sheets once and sums them at the control points, the bound legs and the next
+/// step's wake nodes.
+pub struct SourceField {
+    grids: Vec<VortexGrid>,
+    sources: SourceTree,
+    moments: Moments,
+    parameters: TreeParameters,
+}
+
+impl SourceField {
+    /// The source tree of `grids` (m, m^2/s) with the moments of `parameters`.
+    pub fn new(grids: Vec<VortexGrid>, parameters: TreeParameters) -> Self {
+        let sources = SourceTree::of_grids(&grids);
+        let moments = Moments::of(&sources, &MultiIndices::new(parameters.order));
+        SourceField {
+            grids,
+            sources,
+            moments,
+            parameters,
+        }
+    }
+
+    /// The parameters the field was built with.
+    pub fn parameters(&self) -> TreeParameters {
+        self.parameters
+    }
+}
+
+impl std::fmt::Debug for SourceField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SourceField")
+            .field("grids", &self.grids.len())
+            .field("segments", &self.sources.segments.len())
+            .field("parameters", &self.parameters)
+            .finish()
+    }
+}
+
 /// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, by the
 /// treecode with `parameters` in `precision`, whatever the problem size. `core_radius_m` is the
 /// vortex core radius (m).
@@ -285,30 +371,90 @@ pub fn add_tree_induced_velocity(
     }
     // The target tree is built on one thread while the other builds the sources and their
     // moments: both builds are mostly serial, and they are independent.
-    let terms = MultiIndices::new(parameters.order);
-    let ((sources, moments), targets) = rayon::join(
-        || {
-            let sources = SourceTree::of_grids(grids);
-            let moments = Moments::of(&sources, &terms);
-            (sources, moments)
-        },
+    let (field, targets) = rayon::join(
+        || SourceField::new(grids.to_vec(), parameters),
         || TargetTree::build(points.to_vec()),
     );
-    if sources.segments.is_empty() {
+    fields_sum(precision, &[&field], &targets, core_radius_m, out);
+}
+
+/// Target points (m) sorted into the treecode's tree once, to be summed at by
+/// [`add_fields_velocity`] (the solver sorts a step's wake nodes while it builds the step's
+/// source fields).
+pub struct Targets(TargetTree);
+
+impl Targets {
+    /// The tree of `points` (m).
+    pub fn new(points: &[[f64; 3]]) -> Self {
+        Targets(TargetTree::build(points.to_vec()))
+    }
+
+    /// Number of target points.
+    pub fn len(&self) -> usize {
+        self.0.positions.len()
+    }
+
+    /// Whether there are no target points.
+    pub fn is_empty(&self) -> bool {
+        self.0.positions.is_empty()
+    }
+}
+
+impl std::fmt::Debug for Targets {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Targets")
+            .field("points", &self.len())
+            .finish()
+    }
+}
+
+/// Add to `out[i]` the velocity (m/s) induced at target `i` of `targets` by every field of
+/// `fields`, by the treecode in `precision`. `core_radius_m` is the vortex core radius (m).
+///
+/// # Panics
+/// If `targets` and `out` differ in length, or the fields were built with different parameters
+/// (programming errors).
+pub fn add_fields_velocity(
+    precision: Precision,
+    fields: &[&SourceField],
+    targets: &Targets,
+    core_radius_m: f64,
+    out: &mut [[f64; 3]],
+) {
+    assert_eq!(targets.len(), out.len(), "one output per target point");
+    if targets.is_empty() || fields.is_empty() {
+        return;
+    }
+    fields_sum(precision, fields, &targets.0, core_radius_m, out);
+}
+
+/// The treecode's sum of `fields` (not empty, one set of parameters) at `targets`, added to
+/// `out` in the order the targets were given.
+fn fields_sum(
+    precision: Precision,
+    fields: &[&SourceField],
+    targets: &TargetTree,
+    core_radius_m: f64,
+    out: &mut [[f64; 3]],
+) {
+    let parameters = fields[0].parameters;
+    assert!(
+        fields.iter().all(|f| f.parameters == parameters),
+        "the fields of one sum share their parameters"
+    );
+    if fields.iter().all(|f| f.sources.segments.is_empty()) {
         return;
     }
     let local = LocalTerms::new(&parameters);
     let field = Field {
-        grids,
-        sources: &sources,
+        parts: fields,
         local: &local,
-        moments: &moments,
         parameters,
         core_radius_m,
     };
     match precision {
-        Precision::Double => tree_sum::<f64, LANES>(&field, &targets, out),
-        Precision::Single => tree_sum::<f32, SINGLE_LANES>(&field, &targets, out),
+        Precision::Double => tree_sum::<f64, LANES>(&field, targets, out),
+        Precision::Single => tree_sum::<f32, SINGLE_LANES>(&field, targets, out),
     }
 }
 

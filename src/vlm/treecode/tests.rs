@@ -31,6 +31,19 @@ fn one_box(segments: SegmentSet) -> SourceTree {
     }
 }
 
+/// The local series about `centre` of the root box of `tree` alone.
+fn series_of<R: Real, const L: usize>(
+    local: &LocalTerms,
+    centre: [f64; 3],
+    tree: &SourceTree,
+    moments: &Moments,
+    scratch: &mut LocalScratch<R, L>,
+) {
+    local.clear_series(scratch);
+    local.add_far_boxes(centre, &[0], tree, moments, scratch);
+    local.finish_series(scratch);
+}
+
 #[test]
 fn patches_hold_every_carrying_edge_once_inside_nested_boxes() {
     // A wide sheet (split across its columns too) and a narrow one, with the wide one's image.
@@ -176,10 +189,10 @@ fn the_local_series_converges_geometrically_with_its_order() {
         let moments = Moments::of(&tree, &MultiIndices::new(order));
         let local = LocalTerms::new(&parameters);
         let mut scratch = LocalScratch::<f64, LANES>::default();
-        local.translate::<f64, LANES>(local_centre, &[0], &tree, &moments, &mut scratch);
+        series_of(&local, local_centre, &tree, &moments, &mut scratch);
         // The single-precision translation (of a single-precision sum) agrees within its rounding.
         let mut single = LocalScratch::<f32, SINGLE_LANES>::default();
-        local.translate::<f32, SINGLE_LANES>(local_centre, &[0], &tree, &moments, &mut single);
+        series_of(&local, local_centre, &tree, &moments, &mut single);
         let error = targets
             .iter()
             .zip(&exact)
