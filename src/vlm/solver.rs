@@ -652,16 +652,20 @@ impl UnsteadySolver {
     /// The loads of the current lattice with the circulation rate `gamma_rate` (m^2/s^2), its far
     /// part summed from `fields` when the step built them.
     fn update_loads(&mut self, gamma_rate: &[f64], fields: Option<&StepFields>) {
-        let (near, far) = loads_lattice_grids(
-            &self.config,
-            &self.body,
-            &self.placed,
-            &self.gamma,
-            &self.wakes,
-        );
-        let far = match fields {
-            Some(fields) => Sources::Fields(&fields.legs_far()),
-            None => Sources::Grids(&far),
+        let (placed, gamma, wakes) = (&self.placed, &self.gamma, &self.wakes);
+        let far_grids;
+        let (near, far) = match fields {
+            Some(fields) => {
+                let (near, _) =
+                    split_lattice_grids(&self.body, placed, gamma, wakes, NEAR_WAKE_RINGS);
+                (near, Sources::Fields(&fields.legs_far()))
+            }
+            None => {
+                let near;
+                (near, far_grids) =
+                    loads_lattice_grids(&self.config, &self.body, placed, gamma, wakes);
+                (near, Sources::Grids(&far_grids))
+            }
         };
         let view = self.placed.view();
         let leg_velocity = leg_relative_velocity(&self.config, &self.body, &view, &near, far);
