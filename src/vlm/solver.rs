@@ -25,7 +25,9 @@ use super::linalg::DenseLu;
 use super::loads::{compute_loads, leg_relative_velocity, Loads, PlacedView, NEAR_WAKE_RINGS};
 use super::shedding::shed_line_distance;
 use super::step_fields::{CachedFields, StepFields, WakeFields};
-use super::treecode::{add_fields_velocity, add_sources_velocity, tree_parameters, Sources};
+use super::treecode::{
+    add_fields_velocity, add_sources_velocity, bounds, tree_parameters_by_size, Sources,
+};
 use super::wake::WakeSheet;
 use super::VlmError;
 use rayon::prelude::*;
@@ -633,11 +635,38 @@ impl UnsteadySolver {
         if self.config.wake != WakeModel::Free {
             return None;
         }
-        // The decision depends on the lattice's geometry, not on its circulations: the same
+        // The lattice's size as its grids (bound, wake, mirror images) have it, without building
+        // them: the decision depends on the geometry, not on the circulations, so it is the same
         // before and after the solve.
-        let grids = self.all_grids(placed, &self.gamma, wakes);
-        let nodes = wakes.iter().map(|w| w.nodes.len()).sum();
-        let parameters = tree_parameters(&self.config, &grids, nodes)?;
+        let grid_segments = |nodes: usize, cols: usize| {
+            let segments = VortexGrid::segment_count_of(nodes / cols, cols);
+            if self.config.symmetry {
+                2 * segments
+            } else {
+                segments
+            }
+        };
+        let bound: usize = (self.body.surfaces.iter())
+            .map(|l| grid_segments(l.node_count(), l.spanwise + 1))
+            .sum();
+        let wake: usize = (wakes.iter())
+            .map(|w| grid_segments(w.nodes.len(), w.spanwise + 1))
+            .sum();
+        let nodes = || {
+            placed
+                .vortex_nodes
+                .iter()
+                .chain(wakes.iter().flat_map(|w| &w.nodes))
+        };
+        let extent_m = || {
+            let (mut lo, mut hi) = bounds(nodes().copied());
+            if self.config.symmetry {
+                (lo[1], hi[1]) = (lo[1].min(-hi[1]), hi[1].max(-lo[1]));
+            }
+            norm(sub(hi, lo))
+        };
+        let targets = wakes.iter().map(|w| w.nodes.len()).sum();
+        let parameters = tree_parameters_by_size(&self.config, bound + wake, targets, extent_m)?;
         Some(WakeFields::new(&self.config, wakes, parameters))
     }
 
@@ -963,7 +992,7 @@ pub(super) fn with_mirror_images(
 }
 
 /// The mirror images of `grids` when the configuration is symmetric, else none.
-pub(super) fn mirror_images(config: &UvlmConfig, grids: &[VortexGrid]) -> Vec<VortexGrid> {
+fn mirror_images(config: &UvlmConfig, grids: &[VortexGrid]) -> Vec<VortexGrid> {
     if config.symmetry {
         grids.iter().map(VortexGrid::mirror_image).collect()
     } else {

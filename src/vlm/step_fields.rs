@@ -3,9 +3,10 @@
 //! the solve), the older wake's velocity at the bound legs (the loads) and, at the next step,
 //! the velocity at every wake node (the convection).
 //!
-//! Each sum takes a different part of the lattice, so the lattice is held in four fields, each
-//! with its own source tree: the wakes' newest ring rows, the older rows with every wake's
-//! mirror image, the bound rings, and their mirror images. The wake fields are built when the
+//! Each sum takes a different part of the lattice, so the lattice is held in up to six fields,
+//! each with its own source tree: the wakes' newest ring rows, their older rows, the bound
+//! rings, and (for a symmetric configuration) the mirror images of the three, reflected from
+//! them rather than built again. The wake fields are built when the
 //! wake is shed, with the tree of the wake nodes on the other thread; the bound fields after the
 //! solve, when their circulations are known. The same functions rebuild them, with the same
 //! bits, when a solver restored from a serialized state has none.
@@ -15,7 +16,6 @@ use rayon::join;
 use super::config::UvlmConfig;
 use super::kernel::VortexGrid;
 use super::loads::NEAR_WAKE_RINGS;
-use super::solver::mirror_images;
 use super::treecode::{SourceField, Targets, TreeParameters};
 use super::wake::WakeSheet;
 
@@ -23,14 +23,17 @@ use super::wake::WakeSheet;
 pub(super) struct WakeFields {
     /// Each wake's [`NEAR_WAKE_RINGS`] newest ring rows.
     newest: SourceField,
-    /// Each wake's older ring rows, then the mirror images of every wake (when symmetric).
-    older_and_images: SourceField,
+    /// Each wake's older ring rows.
+    older: SourceField,
+    /// The mirror images of `newest` and `older`, when the configuration is symmetric.
+    images: Option<[SourceField; 2]>,
     /// Every wake node (m), in the order of the wakes: the next convection's targets.
     wake_nodes: Targets,
 }
 
 impl WakeFields {
-    /// The fields of `wakes` with `parameters`, mirrored as `config` asks.
+    /// The fields of `wakes` with `parameters`, mirrored as `config` asks. The images are
+    /// reflected from the fields of the wakes, not built again.
     pub(super) fn new(
         config: &UvlmConfig,
         wakes: &[WakeSheet],
@@ -43,38 +46,46 @@ impl WakeFields {
             newest.push(near);
             older.extend(far);
         }
-        let mut images = mirror_images(config, &newest);
-        images.extend(mirror_images(config, &older));
-        older.extend(images);
         let nodes: Vec<[f64; 3]> = wakes.iter().flat_map(|w| w.nodes.iter().copied()).collect();
-        let (older_and_images, (newest, wake_nodes)) = join(
-            || SourceField::new(older, parameters),
-            || {
-                let newest = SourceField::new(newest, parameters);
-                (newest, Targets::new(&nodes))
-            },
+        let with_image = |grids| {
+            let field = SourceField::new(grids, parameters);
+            let image = config.symmetry.then(|| field.mirror_image());
+            (field, image)
+        };
+        let ((older, older_image), ((newest, newest_image), wake_nodes)) = join(
+            || with_image(older),
+            || (with_image(newest), Targets::new(&nodes)),
         );
         WakeFields {
             newest,
-            older_and_images,
+            older,
+            images: newest_image.zip(older_image).map(|(n, o)| [n, o]),
             wake_nodes,
         }
     }
 
+    /// The mirror images, none when the configuration is not symmetric.
+    fn images(&self) -> impl Iterator<Item = &SourceField> {
+        self.images.iter().flatten()
+    }
+
     /// The whole wake, mirror images included (the control points' sum).
-    pub(super) fn wake(&self) -> [&SourceField; 2] {
-        [&self.newest, &self.older_and_images]
+    pub(super) fn wake(&self) -> Vec<&SourceField> {
+        [&self.newest, &self.older]
+            .into_iter()
+            .chain(self.images())
+            .collect()
     }
 
     /// These fields with those of the bound rings `bound` (m, m^2/s, one grid per surface),
     /// mirrored as `config` asks.
     pub(super) fn with_bound(self, config: &UvlmConfig, bound: Vec<VortexGrid>) -> StepFields {
-        let parameters = self.newest.parameters();
-        let images = mirror_images(config, &bound);
+        let bound = SourceField::new(bound, self.newest.parameters());
+        let bound_image = config.symmetry.then(|| bound.mirror_image());
         StepFields {
             wake: self,
-            bound: SourceField::new(bound, parameters),
-            bound_images: SourceField::new(images, parameters),
+            bound,
+            bound_image,
         }
     }
 }
@@ -84,25 +95,23 @@ pub(super) struct StepFields {
     wake: WakeFields,
     /// The bound rings of every surface.
     bound: SourceField,
-    /// Their mirror images (none when not symmetric).
-    bound_images: SourceField,
+    /// Their mirror images, when the configuration is symmetric.
+    bound_image: Option<SourceField>,
 }
 
 impl StepFields {
     /// What the bound legs sum in the precision of the wake ([`super::loads::leg_relative_velocity`]'s
     /// far part): the older wake rows and every mirror image.
-    pub(super) fn legs_far(&self) -> [&SourceField; 2] {
-        [&self.wake.older_and_images, &self.bound_images]
+    pub(super) fn legs_far(&self) -> Vec<&SourceField> {
+        let images = self.wake.images().chain(&self.bound_image);
+        std::iter::once(&self.wake.older).chain(images).collect()
     }
 
     /// The whole lattice (the convection's sum).
-    pub(super) fn all(&self) -> [&SourceField; 4] {
-        [
-            &self.bound,
-            &self.wake.newest,
-            &self.wake.older_and_images,
-            &self.bound_images,
-        ]
+    pub(super) fn all(&self) -> Vec<&SourceField> {
+        let real = [&self.bound, &self.wake.newest, &self.wake.older];
+        let images = self.bound_image.iter().chain(self.wake.images());
+        real.into_iter().chain(images).collect()
     }
 
     /// Every wake node, the convection's targets.

@@ -177,7 +177,12 @@ impl VortexGrid {
 
     /// Number of segments (edges) of the grid, including those with zero circulation.
     pub fn segment_count(&self) -> usize {
-        self.rows * (self.cols - 1) + (self.rows - 1) * self.cols
+        Self::segment_count_of(self.rows, self.cols)
+    }
+
+    /// Edges of a grid of `rows x cols` nodes (both at least 1).
+    pub fn segment_count_of(rows: usize, cols: usize) -> usize {
+        rows * (cols - 1) + (rows - 1) * cols
     }
 
     /// The mirror image in the plane y = 0. A reflection reverses the sense of rotation, so each

@@ -59,6 +59,21 @@ impl SegmentSet {
         self.gamma.push(gamma);
     }
 
+    /// The mirror image in the plane y = 0 of every segment, in the same order, with the opposite
+    /// circulation (see [`SegmentSet::push_mirror_images`]).
+    pub fn mirror_image(&self) -> SegmentSet {
+        let negated = |v: &[f64]| v.iter().map(|x| -x).collect();
+        SegmentSet {
+            ax: self.ax.clone(),
+            ay: negated(&self.ay),
+            az: self.az.clone(),
+            bx: self.bx.clone(),
+            by: negated(&self.by),
+            bz: self.bz.clone(),
+            gamma: negated(&self.gamma),
+        }
+    }
+
     /// Append the mirror image in the plane y = 0 of every segment already in the set. A
     /// reflection reverses the sense of rotation, so each image carries the opposite circulation.
     pub fn push_mirror_images(&mut self) {

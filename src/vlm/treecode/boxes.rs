@@ -28,6 +28,15 @@ impl Node {
         std::array::from_fn(|d| 0.5 * (self.lo[d] + self.hi[d]))
     }
 
+    /// The box's mirror image in the plane y = 0, over the same items.
+    pub(super) fn mirror_image(&self) -> Node {
+        Node {
+            lo: [self.lo[0], -self.hi[1], self.lo[2]],
+            hi: [self.hi[0], -self.lo[1], self.hi[2]],
+            ..self.clone()
+        }
+    }
+
     /// Half the diagonal of the box (m).
     #[inline]
     pub(super) fn radius(&self) -> f64 {
@@ -144,7 +153,7 @@ fn target_subtree(positions: &[[f64; 3]], order: &mut [usize], first: usize) -> 
 }
 
 /// Bounding box (lower and upper corners) of `points`.
-pub(super) fn bounds(points: impl Iterator<Item = [f64; 3]>) -> ([f64; 3], [f64; 3]) {
+pub(in crate::vlm) fn bounds(points: impl Iterator<Item = [f64; 3]>) -> ([f64; 3], [f64; 3]) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {

@@ -73,7 +73,8 @@ use super::kernel::{
     VortexGrid, LANES, SINGLE_LANES,
 };
 
-use boxes::{bounds, TargetTree};
+pub(in crate::vlm) use boxes::bounds;
+use boxes::TargetTree;
 use field::{Field, LeafScratch};
 use local::LocalTerms;
 use moments::{Moments, MultiIndices};
@@ -266,35 +267,54 @@ pub fn add_sources_velocity(
 }
 
 /// The treecode's parameters for summing `grids` at `targets` points as `config` asks, or `None`
-/// for the direct sum: none for [`WakeSummation::Direct`] or a tolerance the treecode does not
-/// serve; for [`WakeSummation::Auto`] only when the problem has at least
-/// [`FEWEST_TREE_TARGETS`] targets and [`CROSSOVER_PAIRS`] segment-target pairs
-/// ([`CROSSOVER_PAIRS_LONG_SHEETS`] for long sheets). Depends on the grids' node positions and
-/// sizes, not on their circulations.
+/// for the direct sum ([`tree_parameters_by_size`] with the grids' segments and extent).
 pub fn tree_parameters(
     config: &UvlmConfig,
     grids: &[VortexGrid],
     targets: usize,
 ) -> Option<TreeParameters> {
-    let segments: usize = grids.iter().map(VortexGrid::segment_count).sum();
-    let parameters = || TreeParameters::for_tolerance(config.wake_tolerance, segments);
+    let segments = grids.iter().map(VortexGrid::segment_count).sum();
+    let extent_m = || {
+        let nodes = grids.iter().flat_map(|grid| {
+            (0..grid.rows()).flat_map(move |i| (0..grid.cols()).map(move |j| grid.node(i, j)))
+        });
+        let (lo, hi) = bounds(nodes);
+        norm(sub(hi, lo))
+    };
+    tree_parameters_by_size(config, segments, targets, extent_m)
+}
+
+/// The treecode's parameters for summing `segments` segments at `targets` points as `config`
+/// asks, or `None` for the direct sum: none for [`WakeSummation::Direct`] or a tolerance the
+/// treecode does not serve; for [`WakeSummation::Auto`] only when the problem has at least
+/// [`FEWEST_TREE_TARGETS`] targets and [`CROSSOVER_PAIRS`] segment-target pairs
+/// ([`CROSSOVER_PAIRS_LONG_SHEETS`] for sheets whose nodes' bounding box has a diagonal,
+/// `extent_m()` in m, of [`LONG_SHEETS_CLEARANCES`] core clearances).
+pub fn tree_parameters_by_size(
+    config: &UvlmConfig,
+    segments: usize,
+    targets: usize,
+    extent_m: impl FnOnce() -> f64,
+) -> Option<TreeParameters> {
+    let parameters = TreeParameters::for_tolerance(config.wake_tolerance, segments);
     match config.wake_summation {
         WakeSummation::Direct => None,
         WakeSummation::Auto => {
-            parameters().filter(|p| pays(grids, segments, targets, config.core_radius_m, p))
+            parameters.filter(|p| pays(segments, targets, config.core_radius_m, p, extent_m))
         }
-        WakeSummation::Tree => parameters(),
+        WakeSummation::Tree => parameters,
     }
 }
 
-/// Whether the treecode with `parameters` pays for `targets` points against `grids` with the core
-/// radius `core_radius_m` (m), by the crossovers measured.
+/// Whether the treecode with `parameters` pays for `targets` points against `segments` segments
+/// of extent `extent_m()` (m) with the core radius `core_radius_m` (m), by the crossovers
+/// measured.
 fn pays(
-    grids: &[VortexGrid],
     segments: usize,
     targets: usize,
     core_radius_m: f64,
     parameters: &TreeParameters,
+    extent_m: impl FnOnce() -> f64,
 ) -> bool {
     let pairs = segments as f64 * targets as f64;
     if targets < FEWEST_TREE_TARGETS || pairs < CROSSOVER_PAIRS_LONG_SHEETS {
@@ -303,12 +323,8 @@ fn pays(
     if pairs >= CROSSOVER_PAIRS {
         return true;
     }
-    let nodes = grids.iter().flat_map(|grid| {
-        (0..grid.rows()).flat_map(move |i| (0..grid.cols()).map(move |j| grid.node(i, j)))
-    });
-    let (lo, hi) = bounds(nodes);
     let clearance_m = parameters.core_clearance * core_radius_m;
-    norm(sub(hi, lo)) >= LONG_SHEETS_CLEARANCES * clearance_m
+    extent_m() >= LONG_SHEETS_CLEARANCES * clearance_m
 }
 
 /// Vortex sheets made ready for the treecode: their source tree and its multipole moments,
@@ -332,6 +348,19 @@ impl SourceField {
             sources,
             moments,
             parameters,
+        }
+    }
+
+    /// The field of the mirror images of this field's grids in the plane y = 0
+    /// ([`VortexGrid::mirror_image`]): what [`SourceField::new`] builds of them, reflected from
+    /// this one's tree and moments instead of built again.
+    pub fn mirror_image(&self) -> Self {
+        let terms = MultiIndices::new(self.parameters.order);
+        SourceField {
+            grids: self.grids.iter().map(VortexGrid::mirror_image).collect(),
+            sources: self.sources.mirror_image(),
+            moments: self.moments.mirror_image(&terms),
+            parameters: self.parameters,
         }
     }
 

@@ -357,6 +357,30 @@ impl Moments {
         moments
     }
 
+    /// The moments of the mirror image in the plane y = 0 of the boxes' vorticity, about the
+    /// reflected centres: the image has the opposite circulation on reflected segments, and
+    /// (c - y)^n changes sign with n_y, so M_n becomes -(-1)^(n_y) (M_x, -M_y, M_z). Exact.
+    pub(super) fn mirror_image(&self, terms: &MultiIndices) -> Self {
+        let signs: Vec<[f64; 3]> = terms.exponent[..self.count]
+            .iter()
+            .map(|n| {
+                let s = if n[1] % 2 == 0 { -1.0 } else { 1.0 };
+                [s, -s, s]
+            })
+            .collect();
+        let values = (self.values.chunks(self.count))
+            .flat_map(|node| {
+                node.iter()
+                    .zip(&signs)
+                    .map(|(m, s)| std::array::from_fn(|d| s[d] * m[d]))
+            })
+            .collect();
+        Moments {
+            count: self.count,
+            values,
+        }
+    }
+
     pub(super) fn of_node(&self, node: usize) -> &[[f64; 3]] {
         &self.values[node * self.count..(node + 1) * self.count]
     }

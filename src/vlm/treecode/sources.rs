@@ -51,6 +51,20 @@ impl SourceTree {
         }
     }
 
+    /// The tree of the mirror images (in the plane y = 0, [`VortexGrid::mirror_image`]) of the
+    /// grids this tree was built of: the same boxes reflected, over the reflected segments. It
+    /// is the tree [`SourceTree::of_grids`] builds of the images (their patches halve alike,
+    /// and their bounds are the reflected bounds), at the cost of a copy.
+    pub(super) fn mirror_image(&self) -> Self {
+        let nodes = self.boxes.nodes.iter().map(Node::mirror_image).collect();
+        SourceTree {
+            boxes: Boxes::of(nodes),
+            segments: self.segments.mirror_image(),
+            runs: self.runs.clone(),
+            node_runs: self.node_runs.clone(),
+        }
+    }
+
     /// The slot runs of box `node` (its leaves' runs, in tree order).
     #[inline]
     pub(super) fn runs_of(&self, node: usize) -> &[SlotRun] {

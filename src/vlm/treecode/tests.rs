@@ -272,3 +272,39 @@ fn single_and_double_precision_trees_agree_within_the_single_tolerance() {
         );
     }
 }
+
+#[test]
+fn the_mirrored_field_is_the_field_of_the_mirrored_grids() {
+    let (grid, points) = rolled_up_wake(12, 16);
+    let parameters = TreeParameters::for_tolerance(1e-4, 0).expect("served");
+    let field = SourceField::new(vec![grid.clone()], parameters);
+    let reflected = field.mirror_image();
+    let built = SourceField::new(vec![grid.mirror_image()], parameters);
+    assert_eq!(reflected.grids, built.grids);
+    assert_eq!(reflected.sources.segments, built.sources.segments);
+    assert_eq!(reflected.sources.runs, built.sources.runs);
+    assert_eq!(reflected.sources.node_runs, built.sources.node_runs);
+    assert_eq!(reflected.sources.boxes.leaves, built.sources.boxes.leaves);
+    for (a, b) in (reflected.sources.boxes.nodes.iter()).zip(&built.sources.boxes.nodes) {
+        assert_eq!(
+            (a.lo, a.hi, a.begin, a.end, a.children),
+            (b.lo, b.hi, b.begin, b.end, b.children)
+        );
+    }
+    let nodes = built.sources.boxes.nodes.len();
+    for node in 0..nodes {
+        assert_eq!(
+            reflected.moments.of_node(node),
+            built.moments.of_node(node),
+            "box {node}"
+        );
+    }
+    // And so the same velocities, bit for bit.
+    let targets = Targets::new(&points);
+    let sum = |field: &SourceField| {
+        let mut v = vec![[0.0; 3]; points.len()];
+        add_fields_velocity(Precision::Single, &[field], &targets, 1e-3, &mut v);
+        v
+    };
+    assert_eq!(sum(&reflected), sum(&built));
+}
