@@ -439,9 +439,10 @@ impl UnsteadySolver {
             let precision = self.config.summation_precision();
             let rc = self.config.core_radius_m;
             let rebuilt;
-            let fields = match &self.fields.0 {
-                Some(fields) => Some(fields.as_ref()),
-                None => {
+            let fields = match &self.fields {
+                CachedFields::Tree(fields) => Some(fields.as_ref()),
+                CachedFields::Direct => None,
+                CachedFields::Undecided => {
                     rebuilt = (self.wake_fields(&self.placed, &self.wakes))
                         .map(|wake| self.with_bound_fields(wake, &self.placed, &self.gamma));
                     rebuilt.as_ref()
@@ -572,7 +573,10 @@ impl UnsteadySolver {
         let fields =
             wake_fields.map(|wake| self.with_bound_fields(wake, &self.placed, &self.gamma));
         self.update_loads(&rate, fields.as_ref());
-        self.fields = CachedFields(fields.map(std::sync::Arc::new));
+        self.fields = match fields {
+            Some(fields) => CachedFields::Tree(std::sync::Arc::new(fields)),
+            None => CachedFields::Direct,
+        };
         Ok(())
     }
 
@@ -629,8 +633,8 @@ impl UnsteadySolver {
     }
 
     /// The treecode fields of `wakes` behind the wing at `placed`, when the convection of that
-    /// lattice takes the treecode (a free wake, as [`tree_parameters`] decides on the whole
-    /// lattice and the wake nodes); else `None`.
+    /// lattice takes the treecode (a free wake, as [`tree_parameters_by_size`] decides on the
+    /// whole lattice and the wake nodes); else `None`.
     fn wake_fields(&self, placed: &Placed, wakes: &[WakeSheet]) -> Option<WakeFields> {
         if self.config.wake != WakeModel::Free {
             return None;
@@ -685,8 +689,7 @@ impl UnsteadySolver {
         let far_grids;
         let (near, far) = match fields {
             Some(fields) => {
-                let (near, _) =
-                    split_lattice_grids(&self.body, placed, gamma, wakes, NEAR_WAKE_RINGS);
+                let near = near_lattice_grids(&self.body, placed, gamma, wakes, NEAR_WAKE_RINGS);
                 (near, Sources::Fields(&fields.legs_far()))
             }
             None => {
@@ -920,7 +923,7 @@ pub(super) fn lattice_grids(
     gamma: &[f64],
     wakes: &[WakeSheet],
 ) -> Vec<VortexGrid> {
-    let (all, _) = split_lattice_grids(body, placed, gamma, wakes, usize::MAX);
+    let all = near_lattice_grids(body, placed, gamma, wakes, usize::MAX);
     with_mirror_images(config, all)
 }
 
@@ -952,15 +955,29 @@ fn split_lattice_grids(
     wakes: &[WakeSheet],
     near_rings: usize,
 ) -> (Vec<VortexGrid>, Vec<VortexGrid>) {
+    let near = near_lattice_grids(body, placed, gamma, wakes, near_rings);
+    let far = wakes
+        .iter()
+        .filter_map(|w| w.far_grid(near_rings))
+        .collect();
+    (near, far)
+}
+
+/// The first part of [`split_lattice_grids`]: the bound rings with each wake's `near_rings`
+/// newest ring rows.
+fn near_lattice_grids(
+    body: &BodyLattice,
+    placed: &Placed,
+    gamma: &[f64],
+    wakes: &[WakeSheet],
+    near_rings: usize,
+) -> Vec<VortexGrid> {
     let mut near = Vec::with_capacity(2 * wakes.len());
-    let mut far = Vec::with_capacity(wakes.len());
     for (layout, wake) in body.surfaces.iter().zip(wakes) {
         near.push(bound_grid(layout, placed, gamma));
-        let (newest, older) = wake.near_and_far_grids(near_rings);
-        near.push(newest);
-        far.extend(older);
+        near.push(wake.near_grid(near_rings));
     }
-    (near, far)
+    near
 }
 
 /// The bound rings of one surface as a grid, on the vortex nodes of `placed` with the ring

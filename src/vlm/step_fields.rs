@@ -42,9 +42,8 @@ impl WakeFields {
         let mut newest = Vec::with_capacity(wakes.len());
         let mut older = Vec::with_capacity(wakes.len());
         for wake in wakes {
-            let (near, far) = wake.near_and_far_grids(NEAR_WAKE_RINGS);
-            newest.push(near);
-            older.extend(far);
+            newest.push(wake.near_grid(NEAR_WAKE_RINGS));
+            older.extend(wake.far_grid(NEAR_WAKE_RINGS));
         }
         let nodes: Vec<[f64; 3]> = wakes.iter().flat_map(|w| w.nodes.iter().copied()).collect();
         let with_image = |grids| {
@@ -129,11 +128,20 @@ impl std::fmt::Debug for StepFields {
     }
 }
 
-/// The fields of a solver's current lattice, when its next convection sums them by the treecode.
-/// They derive from the state and are rebuilt with the same bits when absent, so they are not
-/// part of it: a serialized state leaves them out (`serde(skip)`), and equality ignores them.
+/// How a solver's next convection sums its lattice: directly, or by the treecode with the
+/// fields of the lattice. They derive from the state and are decided and built again, with the
+/// same bits, when unknown, so they are not part of it: a serialized state leaves them out
+/// (`serde(skip)`), and equality ignores them.
 #[derive(Clone, Default)]
-pub(super) struct CachedFields(pub(super) Option<std::sync::Arc<StepFields>>);
+pub(super) enum CachedFields {
+    /// Not known yet (a new, restored or steadily started solver): the convection decides.
+    #[default]
+    Undecided,
+    /// The convection sums directly.
+    Direct,
+    /// The convection sums these fields.
+    Tree(std::sync::Arc<StepFields>),
+}
 
 impl PartialEq for CachedFields {
     fn eq(&self, _: &Self) -> bool {
@@ -143,9 +151,10 @@ impl PartialEq for CachedFields {
 
 impl std::fmt::Debug for CachedFields {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match &self.0 {
-            Some(fields) => fields.fmt(f),
-            None => f.write_str("none"),
+        match self {
+            CachedFields::Undecided => f.write_str("undecided"),
+            CachedFields::Direct => f.write_str("direct"),
+            CachedFields::Tree(fields) => fields.fmt(f),
         }
     }
 }

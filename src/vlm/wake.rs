@@ -74,19 +74,27 @@ impl WakeSheet {
         self.rows_grid(0, self.ring_rows())
     }
 
-    /// The sheet split after its `near_rings` newest ring rows: the grid of those rows (next to
-    /// the trailing edge) and the grid of the older rest, `None` when there is none. Together
-    /// they are [`WakeSheet::grid`]: the edge on the node row they share carries its two
-    /// rings' circulations, one in each grid.
-    pub fn near_and_far_grids(&self, near_rings: usize) -> (VortexGrid, Option<VortexGrid>) {
-        let rings = self.ring_rows();
-        if near_rings == 0 || near_rings >= rings {
-            return (self.grid(), None);
+    /// The sheet split after its `near_rings` newest ring rows, first part: the grid of those
+    /// rows, next to the trailing edge (the whole sheet when it has no more, or `near_rings` is
+    /// 0). With [`WakeSheet::far_grid`] it is [`WakeSheet::grid`]: the edge on the node row they
+    /// share carries its two rings' circulations, one in each grid.
+    pub fn near_grid(&self, near_rings: usize) -> VortexGrid {
+        match self.split_row(near_rings) {
+            Some(split) => self.rows_grid(0, split),
+            None => self.grid(),
         }
-        (
-            self.rows_grid(0, near_rings),
-            Some(self.rows_grid(near_rings, rings)),
-        )
+    }
+
+    /// The second part of the split of [`WakeSheet::near_grid`]: the older rows, `None` when
+    /// there are none.
+    pub fn far_grid(&self, near_rings: usize) -> Option<VortexGrid> {
+        let split = self.split_row(near_rings)?;
+        Some(self.rows_grid(split, self.ring_rows()))
+    }
+
+    /// The ring row where the sheet splits after `near_rings` rows, if it does.
+    fn split_row(&self, near_rings: usize) -> Option<usize> {
+        (near_rings > 0 && near_rings < self.ring_rows()).then_some(near_rings)
     }
 
     /// The grid of ring rows `first..end` (node rows `first..=end`).
@@ -145,7 +153,7 @@ mod tests {
             v
         };
         let whole = induced(&[sheet.grid()]);
-        let (near, far) = sheet.near_and_far_grids(2);
+        let (near, far) = (sheet.near_grid(2), sheet.far_grid(2));
         assert_eq!(
             (near.rows(), far.as_ref().map(VortexGrid::rows)),
             (3, Some(4))
@@ -156,7 +164,10 @@ mod tests {
                 assert!((a[d] - b[d]).abs() < 1e-14, "{a:?} vs {b:?}");
             }
         }
-        assert_eq!(sheet.near_and_far_grids(5), (sheet.grid(), None));
+        assert_eq!(
+            (sheet.near_grid(5), sheet.far_grid(5)),
+            (sheet.grid(), None)
+        );
     }
 
     #[test]

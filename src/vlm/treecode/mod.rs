@@ -208,7 +208,7 @@ pub const TOLERANCE_TABLE: [ToleranceRow; 6] = [
 /// Add to `out[i]` the velocity (m/s) induced at `points[i]` by every edge of `grids`, in
 /// `precision` (the solver passes [`UvlmConfig::summation_precision`] where single precision is
 /// safe), as `config` asks (its core radius, `wake_tolerance` and `wake_summation`): the treecode
-/// when [`tree_parameters`] gives it parameters, else the direct kernel
+/// when [`tree_parameters_by_size`] gives it parameters, else the direct kernel
 /// ([`add_grid_induced_velocity_in`]).
 ///
 /// # Panics
@@ -268,7 +268,7 @@ pub fn add_sources_velocity(
 
 /// The treecode's parameters for summing `grids` at `targets` points as `config` asks, or `None`
 /// for the direct sum ([`tree_parameters_by_size`] with the grids' segments and extent).
-pub fn tree_parameters(
+fn tree_parameters(
     config: &UvlmConfig,
     grids: &[VortexGrid],
     targets: usize,
